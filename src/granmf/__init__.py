@@ -1,0 +1,55 @@
+"""granmf: kinetic theory of rough, inelastic granular gases.
+
+Symbolic mean-field coefficients of Herbst et al.'s models A-E, JAX/diffrax integrators of the
+coupled translational/rotational temperatures, the hot/cold flux balance of a vibrated cell,
+and DSMC samplers, after Grasselli, Bossis & Morini (2D vibrated granular gas in microgravity).
+
+``import granmf`` is light: modules that need JAX or sympy are imported on first attribute
+access (PEP 562), so ``granmf.collide`` or ``granmf.steady_state_ratio`` never pay for them.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+from .collision import (
+    RULES,
+    collide,
+    collision_energy_change,
+    contact_velocity,
+    normal_tangential,
+    tangential_restitution,
+)
+from .params import CLOSE_PACKING, PAPER_MATERIAL, Material, ParameterError
+
+__version__ = "0.1.0"
+
+# public name -> submodule that defines it, imported on first access
+_LAZY = {}
+
+__all__ = [
+    "CLOSE_PACKING",
+    "PAPER_MATERIAL",
+    "RULES",
+    "Material",
+    "ParameterError",
+    "collide",
+    "collision_energy_change",
+    "contact_velocity",
+    "normal_tangential",
+    "tangential_restitution",
+    *sorted(_LAZY),
+]
+
+
+def __getattr__(name: str):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'granmf' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))

@@ -1,0 +1,64 @@
+"""The ``granmf`` command line.
+
+Each subcommand lives in its own module ``granmf.cli._<name>`` exposing
+``add_parser(subparsers)`` (which registers its options) and ``run(args) -> int``; the module
+is imported only when its command is run, so ``granmf table2`` never imports JAX.
+
+Bad input (a :class:`granmf.ParameterError`, or any ``ValueError`` raised while validating)
+prints one line on stderr and exits with status 2, without a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from ..params import ParameterError
+
+#: command name -> (module, one-line help)
+COMMANDS = {
+    "table2": ("_table2", "T_tr/T_rot of models A-E against the paper's Table 2"),
+}
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports usage errors in one line with exit status 2."""
+
+    def error(self, message):
+        self.exit(2, f"granmf: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="granmf", description=__doc__.splitlines()[0])
+    from .. import __version__
+
+    parser.add_argument("--version", action="version", version=f"granmf {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    for name, (module, help_) in COMMANDS.items():
+        p = sub.add_parser(name, help=help_, description=help_)
+        importlib.import_module(f".{module}", __name__).add_parser(p)
+    return parser
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    # Build only the parser of the requested command: other commands' modules stay unimported.
+    parser = _Parser(prog="granmf", description=__doc__.splitlines()[0])
+    if argv and argv[0] in COMMANDS:
+        sub = parser.add_subparsers(dest="command", parser_class=_Parser)
+        module, help_ = COMMANDS[argv[0]]
+        mod = importlib.import_module(f".{module}", __name__)
+        mod.add_parser(sub.add_parser(argv[0], help=help_, description=help_))
+        args = parser.parse_args(argv)
+        try:
+            return int(mod.run(args) or 0)
+        except ParameterError as exc:
+            print(f"granmf {argv[0]}: error: {exc}", file=sys.stderr)
+            return 2
+        except KeyboardInterrupt:
+            print(f"granmf {argv[0]}: interrupted", file=sys.stderr)
+            return 130
+    build_parser().parse_args(argv)  # prints help/version or a usage error
+    return 2

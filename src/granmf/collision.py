@@ -1,0 +1,163 @@
+"""Binary collision rule of rough inelastic disks (2D) and spheres (3D).
+
+Conventions (Luding et al., Phys. Rev. E 58, 3416 (1998); Herbst et al. [13] of the paper):
+
+* equal masses ``m``, radius ``a`` (m), moment of inertia ``I = q m a^2``;
+* ``n = (r1 - r2) / |r1 - r2|`` points from particle 2 to particle 1, so an approaching pair
+  has ``g . n < 0`` with ``g = v1 - v2`` (m/s);
+* angular velocities in rad/s: a scalar (the z component) per disk in 2D, a 3-vector per
+  sphere in 3D;
+* contact velocity ``g_c = v1 - v2 - a (w1 + w2) x n`` (the paper's ``V_R``), with normal part
+  ``g_n = (g . n) n`` and tangential part ``g_ct = g_c - (g_c . n) n``.
+
+The rule ``g_n' = -e g_n``, ``g_ct' = -beta g_ct`` with linear and angular momentum conserved
+gives
+
+    dv1 = -(1+e)/2 g_n - eta g_ct = -dv2,    dw1 = dw2 = eta / (q a) n x g_ct,
+    eta = q (1 + beta) / (2 (1 + q)),
+
+and the energy change ``dE = -(m/4) [(1-e^2) g_n^2 + q/(1+q) (1-beta^2) g_ct^2]`` (J).
+
+The tangential restitution ``beta`` is constant (``rule="constant"``) or follows Walton's
+Coulomb rule ``beta = min(beta0, -1 + mu (1+e) (1+1/q) |g_n| / |g_t|)`` with ``g_t`` the real
+tangential contact velocity (``rule="walton"``) or the tangential part of the translational
+relative velocity only (``rule="walton-translational"``, the angle gamma_12 of model D).  For
+disks (q = 1/2) this is the paper's ``1 + beta0 = -3 (1 + r) mu cot(gamma)``.
+
+All functions are pure and vectorised over leading axes; they accept numpy arrays, or JAX
+arrays inside ``jax.jit``/``jax.vmap`` (the array namespace follows the inputs).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .params import ParameterError, check_range
+
+__all__ = [
+    "RULES",
+    "collide",
+    "collision_energy_change",
+    "contact_velocity",
+    "normal_tangential",
+    "tangential_restitution",
+]
+
+#: Tangential-restitution rules understood by :func:`collide`.
+RULES = ("constant", "walton", "walton-translational")
+
+
+def _xp(*arrays):
+    """numpy, or jax.numpy when any input is a JAX array or tracer."""
+    for a in arrays:
+        if type(a).__module__.startswith("jax"):
+            import jax.numpy as jnp
+
+            return jnp
+    return np
+
+
+def _cross_n(w, n, xp):
+    """``w x n`` for a 2D scalar ``w`` (z component) or a 3D vector ``w``."""
+    if n.shape[-1] == 2:
+        return w[..., None] * xp.stack([-n[..., 1], n[..., 0]], axis=-1)
+    return xp.cross(w, n)
+
+
+def _n_cross(n, v, xp):
+    """``n x v``: the z component (shape ``(...)``) in 2D, a 3-vector in 3D."""
+    if n.shape[-1] == 2:
+        return n[..., 0] * v[..., 1] - n[..., 1] * v[..., 0]
+    return xp.cross(n, v)
+
+
+def _dot(a, b, xp):
+    return xp.sum(a * b, axis=-1)
+
+
+def contact_velocity(v1, v2, w1, w2, n, *, radius):
+    """Relative velocity of the contact points, ``g_c = v1 - v2 - a (w1 + w2) x n`` (m/s).
+
+    ``radius`` is the particle radius ``a`` (m); see the module docstring for shapes.
+    """
+    xp = _xp(v1, v2, w1, w2, n)
+    return v1 - v2 - radius * _cross_n(w1 + w2, n, xp)
+
+
+def normal_tangential(g, n):
+    """Split a relative velocity into ``(g . n, g - (g . n) n)`` (m/s)."""
+    xp = _xp(g, n)
+    gn = _dot(g, n, xp)
+    return gn, g - gn[..., None] * n
+
+
+def tangential_restitution(gn_abs, gt_abs, *, e, beta0, mu, q=0.5):
+    """Walton's tangential restitution ``min(beta0, -1 + mu (1+e) (1+1/q) |g_n|/|g_t|)``.
+
+    ``gn_abs`` and ``gt_abs`` are the magnitudes of the normal and tangential relative
+    velocities (m/s).  ``mu = inf`` gives the constant ``beta0``; ``mu = 0`` gives ``-1``
+    (smooth).  A contact with ``g_t = 0`` sticks (``beta0``).  Dimensionless.
+    """
+    xp = _xp(gn_abs, gt_abs, e, beta0, mu, q)
+    gt_pos = gt_abs > 0
+    cot = xp.where(gt_pos, gn_abs / xp.where(gt_pos, gt_abs, 1.0), math.inf)
+    use = (mu > 0) & (cot > 0)
+    mu_cot = xp.where(use, xp.where(use, mu, 0.0) * xp.where(use, cot, 0.0), 0.0)
+    # no sliding limit where it is infinite: mu = inf (any angle) or g_t = 0 with mu > 0
+    mu_cot = xp.where((mu == math.inf) | (use & ~xp.isfinite(cot)), math.inf, mu_cot)
+    return xp.minimum(beta0, -1.0 + (1.0 + e) * (1.0 + 1.0 / q) * mu_cot)
+
+
+def collide(v1, v2, w1, w2, n, *, e, beta0, mu=math.inf, q=0.5, radius, rule="walton"):
+    """Post-collision velocities of a pair of rough inelastic disks or spheres.
+
+    Parameters
+    ----------
+    v1, v2:
+        Translational velocities (m/s), shape ``(..., d)`` with ``d`` = 2 or 3.
+    w1, w2:
+        Angular velocities (rad/s): shape ``(...)`` in 2D, ``(..., 3)`` in 3D.
+    n:
+        Unit normals ``(r1 - r2)/|r1 - r2|``, shape ``(..., d)``.
+    e, beta0, mu, q:
+        Material (see :class:`granmf.Material`).
+    radius:
+        Particle radius ``a`` (m).
+    rule:
+        ``"constant"``, ``"walton"`` (real contact angle) or ``"walton-translational"``.
+
+    Returns ``(v1', v2', w1', w2')``.  Receding pairs (``g . n >= 0``) are collided too: the
+    caller selects approaching pairs.
+    """
+    if rule not in RULES:
+        raise ParameterError("rule", rule, "{" + ", ".join(RULES) + "}")
+    xp = _xp(v1, v2, w1, w2, n, e, beta0, mu, q, radius)
+    g = v1 - v2
+    gn, _ = normal_tangential(g, n)
+    gc = contact_velocity(v1, v2, w1, w2, n, radius=radius)
+    _, gct = normal_tangential(gc, n)
+    if rule == "constant":
+        beta = beta0 + xp.zeros_like(gn)
+    else:
+        gt_ref = gct if rule == "walton" else g - gn[..., None] * n
+        gt_abs = xp.sqrt(_dot(gt_ref, gt_ref, xp))
+        beta = tangential_restitution(xp.abs(gn), gt_abs, e=e, beta0=beta0, mu=mu, q=q)
+    eta = q * (1.0 + beta) / (2.0 * (1.0 + q))
+    dv1 = -0.5 * (1.0 + e) * gn[..., None] * n - eta[..., None] * gct
+    dw = _n_cross(n, gct, xp)
+    dw = (eta / (q * radius)) * dw if dw.ndim == eta.ndim else (eta / (q * radius))[..., None] * dw
+    return v1 + dv1, v2 - dv1, w1 + dw, w2 + dw
+
+
+def collision_energy_change(gn, gct, *, e, beta, q=0.5, mass=1.0):
+    """Kinetic energy change of one collision (J).
+
+    ``dE = -(m/4) [(1-e^2) g_n^2 + q/(1+q) (1-beta^2) g_t^2]``.
+
+    ``gn`` is the normal relative velocity (m/s), ``gct`` the magnitude of the tangential
+    contact velocity (m/s), ``beta`` the tangential restitution that was applied.
+    """
+    check_range("mass", mass, 0.0, math.inf, lo_open=True)
+    return -0.25 * mass * ((1.0 - e**2) * gn**2 + q / (1.0 + q) * (1.0 - beta**2) * gct**2)
