@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 from ..params import ParameterError
@@ -19,6 +20,8 @@ from ..params import ParameterError
 #: command name -> (module, one-line help)
 COMMANDS = {
     "table2": ("_table2", "T_tr/T_rot of models A-E against the paper's Table 2"),
+    "fluxbalance": ("_fluxbalance", "cold-zone temperature T_y(A omega) of the flux balance"),
+    "table1": ("_table1", "vibrated-cell DSMC of Table 1's runs and the flux-balance check"),
 }
 
 
@@ -53,12 +56,17 @@ def main(argv=None) -> int:
         mod.add_parser(sub.add_parser(argv[0], help=help_, description=help_))
         args = parser.parse_args(argv)
         try:
-            return int(mod.run(args) or 0)
+            status = int(mod.run(args) or 0)
+            sys.stdout.flush()  # a closed pipe surfaces here, inside the handlers below
+            return status
         except ParameterError as exc:
             print(f"granmf {argv[0]}: error: {exc}", file=sys.stderr)
             return 2
         except KeyboardInterrupt:
             print(f"granmf {argv[0]}: interrupted", file=sys.stderr)
             return 130
+        except BrokenPipeError:  # e.g. `granmf table2 | head -1`: quiet, like other tools
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return 141
     build_parser().parse_args(argv)  # prints help/version or a usage error
     return 2

@@ -1,0 +1,57 @@
+"""The `granmf` dispatcher: usage errors, lazy subcommands, quiet broken pipes."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from granmf.cli import COMMANDS, main
+
+
+def _run(*args):
+    return subprocess.run(
+        [sys.executable, "-m", "granmf", *args], capture_output=True, text=True, timeout=300
+    )
+
+
+def test_no_command_is_a_usage_error(capsys):
+    with pytest.raises(SystemExit) as info:
+        main([])
+    assert info.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("granmf: error:")
+
+
+def test_unknown_command_and_option():
+    for args in (["frobnicate"], ["table2", "--no-such-option"]):
+        proc = _run(*args)
+        assert proc.returncode == 2
+        assert "Traceback" not in proc.stderr
+        assert len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_every_command_has_help(capsys):
+    for name in COMMANDS:
+        with pytest.raises(SystemExit) as info:
+            main([name, "--help"])
+        assert info.value.code == 0
+        assert name in capsys.readouterr().out
+
+
+def test_table2_does_not_import_jax():
+    code = (
+        "import sys; from granmf.cli import main; main(['table2', '--format', 'json']);"
+        "assert 'jax' not in sys.modules and 'sympy' not in sys.modules, 'heavy import'"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+
+
+def test_broken_pipe_is_quiet():
+    # more output than a pipe buffer holds, so the writer meets the closed pipe
+    speeds = " ".join(f"{0.1 + 1e-4 * i:.4f}" for i in range(6000))
+    cmd = f"{sys.executable} -m granmf fluxbalance --a-omega {speeds} | head -c 10 >/dev/null"
+    proc = subprocess.run(["bash", "-o", "pipefail", "-c", cmd], capture_output=True, text=True)
+    assert "Traceback" not in proc.stderr and "BrokenPipe" not in proc.stderr, proc.stderr
