@@ -7,7 +7,8 @@ written atomically with :func:`save_figure` (non-interactive Agg backend).
 from __future__ import annotations
 
 import os
-import tempfile
+
+from ._atomic import atomic_path
 
 
 def new_figure(nrows: int = 1, ncols: int = 1, **kwargs):
@@ -23,15 +24,274 @@ def save_figure(fig, path, *, dpi: int = 120) -> str:
     """Write ``fig`` to ``path`` atomically (temporary file + rename); the format follows the
     suffix (``.png``, ``.pdf``, ``.svg``).  Returns the path."""
     path = os.fspath(path)
-    directory = os.path.dirname(os.path.abspath(path))
     suffix = os.path.splitext(path)[1] or ".png"
-    fd, tmp = tempfile.mkstemp(dir=directory, suffix=suffix)
-    os.close(fd)
-    try:
+    with atomic_path(path, suffix=suffix) as tmp:
         fig.savefig(tmp, dpi=dpi, format=suffix.lstrip("."))
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
     return path
+
+
+# --- flux balance ---
+def plot_flux_balance(predictions, *, data=None, compare_restitution=True, ax=None):
+    """Fig. 11 of the paper: cold-zone temperature ``T_y`` (J) against the peak wall velocity
+    ``A omega`` (m/s) from Eq. (13), one curve per
+    :class:`~granmf.fluxbalance.FluxBalancePrediction` (markers at its ``a_omega``).
+
+    ``compare_restitution``: also draw, dashed, the same balance with the other choice of
+    ``r`` / ``r_e`` (Eq. 14).  ``data``: optional ``{label: (a_omega, T_y[, T_y_err])}``
+    measured or simulated points.  Returns the figure (draws into ``ax`` when given).
+    """
+    import dataclasses
+
+    import numpy as np
+
+    if ax is None:
+        fig, ax = new_figure()
+    else:
+        fig = ax.figure
+    top = max(float(np.max(p.a_omega)) for p in predictions) * 1.1
+    grid = np.linspace(0.0, top, 200)[1:]
+    for p in predictions:
+        label = f"φ = {p.cell.area_fraction:.3f}, N_H = {p.n_hot:.3g}"
+        if p.ratio_yx.ndim == 0:
+            (line,) = ax.plot(grid, p.predict(grid), label=label)
+            ax.plot(p.a_omega, p.temperature_y, "o", mfc="none", color=line.get_color())
+        else:
+            (line,) = ax.plot(p.a_omega, p.temperature_y, "o-", mfc="none", label=label)
+        if compare_restitution:
+            other = dataclasses.replace(p, effective_restitution=not p.effective_restitution)
+            x = grid if p.ratio_yx.ndim == 0 else p.a_omega
+            ax.plot(x, other.predict(x), "--", lw=1, color=line.get_color())
+    for label, points in (data or {}).items():
+        x, y, *err = points
+        ax.errorbar(x, y, yerr=err[0] if err else None, fmt="s", ms=4, label=label)
+    p0 = predictions[0]
+    used = f"r_e = {p0.restitution:.3g}" if p0.effective_restitution else f"r = {p0.restitution:g}"
+    dashed = ", dashed: r" + ("" if p0.effective_restitution else "_e")
+    ax.set(xlabel="A ω (m/s)", ylabel="T_y (J)", xlim=(0, top), ylim=(0, None))
+    ax.ticklabel_format(axis="y", style="sci", scilimits=(0, 0))
+    ax.legend(
+        title=f"Eq. (13), {used}{dashed if compare_restitution else ''}\n{p0.wall_model} wall",
+        title_fontsize="small",
+        fontsize="small",
+    )
+    return fig
+
+
+# --- vibrated cell ---
+def plot_cell_profiles(result, path=None):
+    """Fig. 8-style profiles of a :class:`granmf.dsmc.cell.VibratedCellResult` versus ``y``
+    (mm, cell frame): area fraction and mean ``|v_y|`` (left), ``T_x``, ``T_y``, ``T_rot``
+    (right, µJ), with standard-error bars and the hot layers shaded.  Returns the figure;
+    saved to ``path`` if given."""
+    fig, (ax, ax_t) = new_figure(1, 2, figsize=(10.0, 3.8))
+    y = result.y * 1e3
+    ax.errorbar(y, result.phi, result.phi_err, fmt="o", ms=3, label="area fraction φ")
+    ax.set_xlabel("y (mm)")
+    ax.set_ylabel("φ")
+    ax2 = ax.twinx()
+    ax2.errorbar(y, result.mean_abs_vy, result.mean_abs_vy_err, fmt="^", ms=3, color="C3",
+                 label="⟨|v_y|⟩")  # fmt: skip
+    ax2.set_ylabel("⟨|v_y|⟩ (m/s)")
+    height = result.y_edges[-1] * 1e3
+    for axis in (ax, ax_t):
+        for lo, hi in ((0.0, result.params["hot_layer"] * 1e3),
+                       (height - result.params["hot_layer"] * 1e3, height)):  # fmt: skip
+            axis.axvspan(lo, hi, color="0.9", zorder=0)
+    hc = result.hot_layer_crossing * 1e3
+    if hc == hc:  # not NaN
+        for x in (hc, height - hc):
+            ax.axvline(x, color="0.4", ls=":", lw=1)
+    lines = ax.get_legend_handles_labels()
+    more = ax2.get_legend_handles_labels()
+    ax.legend(lines[0] + more[0], lines[1] + more[1], fontsize=8, loc="upper center")
+    for name, label in (("T_x", "T_x"), ("T_y", "T_y"), ("T_rot", "T_rot")):
+        ax_t.errorbar(y, getattr(result, name) * 1e6, getattr(result, name + "_err") * 1e6,
+                      fmt="o-", ms=3, lw=1, label=label)  # fmt: skip
+    ax_t.set_xlabel("y (mm)")
+    ax_t.set_ylabel("temperature (µJ)")
+    ax_t.legend(fontsize=8)
+    p = result.params
+    fig.suptitle(f"DSMC, N = {p['cell']['n_particles']}, A = {p['amplitude'] * 1e3:.2f} mm, "
+                 f"Aω = {p['a_omega']:.3f} m/s", fontsize=10)  # fmt: skip
+    if path is not None:
+        save_figure(fig, path)
+    return fig
+
+
+def plot_cell_distributions(result, path=None):
+    """Figs. 9-10-style cold-zone distributions of ``v_x``, ``v_y`` and ``ω`` of a
+    :class:`granmf.dsmc.cell.VibratedCellResult` (log scale) against the Maxwellians of the
+    same second moment.  Returns the figure; saved to ``path`` if given."""
+    import numpy as np
+
+    fig, axes = new_figure(1, 3, figsize=(12.0, 3.6))
+    labels = {"vx": ("v_x (m/s)", "1/(m/s)"), "vy": ("v_y (m/s)", "1/(m/s)"),
+              "w": ("ω (rad/s)", "1/(rad/s)")}  # fmt: skip
+    for ax, name in zip(axes, ("vx", "vy", "w"), strict=True):
+        centres, pdf, err, m2 = result.distributions[name]
+        ok = pdf > 0
+        ax.errorbar(centres[ok], pdf[ok], err[ok], fmt="o", ms=3, label="DSMC, cold zone")
+        u = np.linspace(centres[0], centres[-1], 400)
+        ax.plot(u, np.exp(-u * u / (2 * m2)) / np.sqrt(2 * np.pi * m2), "--", color="k",
+                label="Maxwellian, same ⟨u²⟩")  # fmt: skip
+        ax.set_yscale("log")
+        ax.set_ylim(0.3 * pdf[ok].min(), 3.0 * pdf.max())
+        ax.set_xlabel(labels[name][0])
+        ax.set_ylabel(f"pdf ({labels[name][1]})")
+        ax.legend(fontsize=8)
+    if path is not None:
+        save_figure(fig, path)
+    return fig
+
+
+def plot_flux_balance_check(check, path=None):
+    """Fig. 11-style comparison of :func:`granmf.dsmc.cell.flux_balance_check`: simulated
+    cold-zone ``T_y`` (µJ) versus ``A omega`` (m/s) for each number of disks, with Eq. (13)
+    fed with the simulated ``N_H``, ``R_T`` (with ``r`` and ``r_e``), and the fitted balance
+    (left); relative residuals (right).  Returns the figure; saved to ``path`` if given."""
+    import numpy as np
+
+    fig, (ax, ax_r) = new_figure(1, 2, figsize=(10.0, 3.8))
+    points = check["points"]
+    for k, n in enumerate(sorted({p["n_particles"] for p in points})):
+        sel = [p for p in points if p["n_particles"] == n]
+        aw = np.array([p["A_omega"] for p in sel])
+        c = f"C{k}"
+        ax.errorbar(aw, [p["T_y_sim"] * 1e6 for p in sel], [p["T_y_err"] * 1e6 for p in sel],
+                    fmt="o", color=c, label=f"DSMC, N = {n}")  # fmt: skip
+        ax.plot(aw, [p["T_y_eq13_r"] * 1e6 for p in sel], "s", mfc="none", color=c,
+                label=f"Eq. (13), r, N = {n}")  # fmt: skip
+        ax.plot(aw, [p["T_y_eq13_re"] * 1e6 for p in sel], "D", mfc="none", color=c,
+                label=f"Eq. (13), r_e, N = {n}")  # fmt: skip
+        for f in check["fits"]:
+            if f["n_particles"] == n and f["effective_restitution"]:
+                order = np.argsort(f["A_omega"])
+                ax.plot(np.array(f["A_omega"])[order], np.array(f["fitted_T_y"])[order] * 1e6,
+                        "-", color=c, lw=1, label=f"fit N_H = {f['n_hot']:.2f} (r_e)")  # fmt: skip
+        ax_r.plot(aw, [p["rel_residual_r"] for p in sel], "s", mfc="none", color=c,
+                  label=f"r, N = {n}")  # fmt: skip
+        ax_r.plot(aw, [p["rel_residual_re"] for p in sel], "D", mfc="none", color=c,
+                  label=f"r_e, N = {n}")  # fmt: skip
+    ax.set_xlabel("A ω (m/s)")
+    ax.set_ylabel("cold-zone T_y (µJ)")
+    ax.legend(fontsize=7)
+    ax_r.axhline(0.0, color="0.5", lw=1)
+    ax_r.set_xlabel("A ω (m/s)")
+    ax_r.set_ylabel("T_y,DSMC / T_y,Eq.13 − 1")
+    ax_r.legend(fontsize=7)
+    if path is not None:
+        save_figure(fig, path)
+    return fig
+
+
+# --- DSMC homogeneous ---
+def plot_dsmc_temperatures(result, *, ode=None, ax=None):
+    """``T_tr(t)`` and ``T_rot(t)`` (µJ) of a :class:`granmf.DSMCResult`, replica mean with
+    the standard error shaded (log axes for free cooling); ``ode`` an optional
+    :class:`granmf.meanfield.MeanFieldSolution` drawn dashed.  Returns the axes."""
+    import numpy as np
+
+    if ax is None:
+        _, ax = new_figure()
+    t = result.time.mean(axis=1)
+    for name, color in (("T_tr", "C0"), ("T_rot", "C3")):
+        T = getattr(result, name) * 1e6
+        mean = T.mean(axis=1)
+        err = T.std(axis=1, ddof=1) / np.sqrt(T.shape[1]) if T.shape[1] > 1 else 0 * mean
+        ax.plot(t, mean, color=color, lw=1, label=f"DSMC {name}")
+        ax.fill_between(t, mean - err, mean + err, color=color, alpha=0.3, lw=0)
+        if ode is not None:
+            ax.plot(np.asarray(ode.t), np.asarray(getattr(ode, name)) * 1e6, "--", color=color,
+                    lw=1.2, label=f"Eq. (1) {name}")  # fmt: skip
+    if result.gas.drive == 0:
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("temperature (µJ)")
+    ax.legend(fontsize=8)
+    return ax
+
+
+def plot_dsmc_distributions(result, path=None):
+    """Velocity-component and angular-velocity histograms (thermal units, log scale) against
+    the unit Gaussian, and the impact-angle histograms against ``-cos(gamma)`` (the
+    rotation-free kernel, model B's ``P(gamma)``) of a :class:`granmf.DSMCResult`.  Returns
+    the figure; saved to ``path`` if given."""
+    import numpy as np
+
+    fig, (ax_v, ax_g) = new_figure(1, 2, figsize=(10.0, 3.8))
+    edges = result.edges_v
+    c = 0.5 * (edges[1:] + edges[:-1])
+    for name, label in (("hist_v", "v_i / √(T_tr/m)"), ("hist_w", "ω / √(T_rot/I)")):
+        h = getattr(result, name)
+        ax_v.semilogy(c, h / (h.sum() * np.diff(edges)), "o", ms=3, label=label)
+    ax_v.semilogy(c, np.exp(-c * c / 2) / np.sqrt(2 * np.pi), "k--", lw=1, label="Gaussian")
+    ax_v.set_xlabel("velocity / thermal velocity")
+    ax_v.set_ylabel("probability density")
+    ax_v.legend(fontsize=8)
+    eg = result.edges_gamma
+    cg = np.degrees(0.5 * (eg[1:] + eg[:-1]))
+    width = np.diff(eg)
+    for name, label in (("hist_gamma", "γ (contact velocity)"), ("hist_gamma12", "γ12 (v1 - v2)")):
+        h = getattr(result, name)
+        ax_g.plot(cg, h / (h.sum() * width), "o-", ms=3, lw=1, label=label)
+    ax_g.plot(cg, -np.cos(np.radians(cg)), "k--", lw=1, label="−cos γ")
+    ax_g.set_xlabel("impact angle (degrees)")
+    ax_g.set_ylabel("probability density (1/rad)")
+    ax_g.legend(fontsize=8)
+    fig.suptitle(f"DSMC {result.gas.rule}, N = {result.n}", fontsize=10)
+    if path is not None:
+        save_figure(fig, path)
+    return fig
+
+
+def plot_ratio_vs_mu(mu, dsmc, dsmc_err, models, *, ax=None):
+    """``T_tr/T_rot`` versus the friction coefficient ``mu``: DSMC points with error bars
+    (``dsmc``, ``dsmc_err``: dict rule -> arrays) and mean-field curves (``models``: dict
+    label -> (mu_grid, ratios)).  Returns the axes."""
+    if ax is None:
+        _, ax = new_figure()
+    for label, (grid, ratios) in models.items():
+        ax.plot(grid, ratios, lw=1.2, label=f"model {label}")
+    for rule in dsmc:
+        ax.errorbar(mu, dsmc[rule], dsmc_err[rule], fmt="o", ms=4, capsize=2,
+                    label=f"DSMC {rule}")  # fmt: skip
+    ax.set_xscale("log")
+    ax.set_xlabel("friction coefficient μ")
+    ax.set_ylabel("T_tr / T_rot")
+    ax.legend(fontsize=8)
+    return ax
+
+
+# --- mean-field dynamics ---
+
+
+def plot_temperatures(t, T_tr, T_rot, *, label=None, steady=None, ax=None, path=None):
+    """``T_tr(t)`` (solid) and ``T_rot(t)`` (dashed) of Eq. (1) on log-log axes.
+
+    ``t`` in s, temperatures in J (per degree of freedom); points with ``t <= 0`` or a zero
+    temperature are left out (log axes).  ``steady=(T_tr, T_rot)`` draws the steady levels as
+    dotted lines.  Returns the axes; ``path`` also writes the figure (:func:`save_figure`).
+    """
+    import numpy as np
+
+    if ax is None:
+        _, ax = new_figure()
+    t, T_tr, T_rot = (np.asarray(a, float) for a in (t, T_tr, T_rot))
+    keep = t > 0
+    prefix = "" if label is None else f"{label}: "
+    line = ax.plot(t[keep], T_tr[keep], lw=1.5, label=f"{prefix}T_tr")[0]
+    rot = keep & (T_rot > 0)
+    ax.plot(t[rot], T_rot[rot], "--", lw=1.5, color=line.get_color(), label=f"{prefix}T_rot")
+    if steady is not None:
+        for level in steady:
+            if level > 0:
+                ax.axhline(level, ls=":", lw=1, color=line.get_color())
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("time t (s)")
+    ax.set_ylabel("temperature (J per degree of freedom)")
+    ax.legend(fontsize=8)
+    if path is not None:
+        save_figure(ax.figure, path)
+    return ax

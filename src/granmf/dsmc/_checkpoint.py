@@ -4,7 +4,8 @@ A long simulation is cut into ``n_chunks`` chunks, each a call of a (typically j
 function ``step_chunk(state, i) -> (state, output)``.  :func:`run_chunked` calls it for
 ``i = start, ..., n_chunks - 1`` and
 
-* keeps every chunk's ``output`` (a pytree of arrays: time series, tallies, histograms...);
+* keeps every chunk's ``output``: a dict ``{name: array}`` (time series, tallies,
+  histograms...; ``None`` for nothing);
 * every ``checkpoint_every`` chunks, and on exit, writes ``state``, the outputs so far, the
   number of completed chunks and a user ``meta`` dict to ``checkpoint`` atomically (a
   temporary file in the same directory, flushed and ``fsync``-ed, then ``os.replace``), so a
@@ -26,16 +27,18 @@ Example (a jitted ``lax.scan`` per chunk)::
     @jax.jit
     def step_chunk(state, i):
         state, series = jax.lax.scan(one_step, state, None, length=1000)
-        return state, series
+        return state, {"T_tr": series}
 
     res = run_chunked(step_chunk, state0, 50, checkpoint="run.ckpt.npz", meta={"N": 10000})
     res.state                    # final state (numpy leaves)
-    res.outputs                  # pytree, every leaf stacked: shape (n_done, *chunk_shape)
+    res.outputs                  # dict, each array stacked: shape (n_done, *chunk_shape)
     res.completed, res.interrupted
 
-States and outputs are pytrees (dicts, tuples, NamedTuples, dataclasses registered as pytrees,
-equinox modules) of numpy/JAX arrays or scalars; typed ``jax.random.key`` arrays are saved by
-their key data.  ``meta`` must be JSON-serialisable.
+States are pytrees (dicts, tuples, NamedTuples, dataclasses registered as pytrees, equinox
+modules) of numpy/JAX arrays or scalars; typed ``jax.random.key`` arrays are saved by their key
+data.  Outputs are flat dicts of arrays with the same names and shapes in every chunk.
+``meta`` must be JSON-serialisable.  ``step_chunk`` may be plain numpy code (JAX is used only
+for pytree flattening).
 """
 
 from __future__ import annotations
@@ -64,14 +67,15 @@ class ChunkedRun:
     """Result of :func:`run_chunked`.
 
     ``state``: the state after the last completed chunk (same pytree as the input, numpy
-    leaves); ``outputs``: the chunk outputs, each leaf stacked along a new leading axis of
-    length ``completed`` (``None`` if no chunk ran); ``completed``: number of chunks done;
+    leaves, typed random keys kept as keys); ``outputs``: dict of the chunk outputs, each
+    stacked along a new leading axis of length ``completed`` (empty if no chunk ran);
+    ``completed``: number of chunks done;
     ``interrupted``: True if stopped by Ctrl-C; ``resumed_from``: chunks loaded from the
     checkpoint (0 for a fresh run); ``checkpoint``: its path or ``None``.
     """
 
     state: Any
-    outputs: Any
+    outputs: dict
     completed: int
     interrupted: bool
     resumed_from: int
@@ -119,16 +123,14 @@ def _deferred_interrupt():
 def save_checkpoint(path, state, outputs, completed: int, meta=None) -> str:
     """Atomically write a checkpoint (see the module docstring); returns the path.
 
-    ``outputs`` is a list of per-chunk output pytrees (or a stacked pytree, or ``None``).
+    ``outputs`` is a list of per-chunk output dicts, or a dict of stacked arrays, or ``None``.
     """
     path = os.fspath(path)
     s_leaves, _ = _flatten(state)
     arrays = {f"state_{k}": _to_numpy(x) for k, x in enumerate(s_leaves)}
     if isinstance(outputs, list):
         outputs = _stack(outputs)
-    if outputs is not None:
-        o_leaves, _ = _flatten(outputs)
-        arrays.update({f"out_{k}": _to_numpy(x) for k, x in enumerate(o_leaves)})
+    arrays.update({f"out_{name}": np.asarray(x) for name, x in (outputs or {}).items()})
     header = {"format": _FORMAT, "completed": int(completed), "meta": meta}
     arrays["header"] = np.array(json.dumps(header, sort_keys=True))
     directory = os.path.dirname(os.path.abspath(path))
@@ -148,12 +150,12 @@ def save_checkpoint(path, state, outputs, completed: int, meta=None) -> str:
     return path
 
 
-def load_checkpoint(path, state_template, output_template=None):
+def load_checkpoint(path, state_template):
     """Read a checkpoint written by :func:`save_checkpoint`.
 
-    ``state_template`` (and ``output_template``, one chunk's output) give the pytree
-    structures; leaf counts, shapes and dtypes are checked against them.  Returns
-    ``(state, outputs, completed, meta)`` with ``outputs`` stacked (or ``None``).
+    ``state_template`` gives the pytree structure of the state; leaf counts, shapes and
+    dtypes are checked against it.  Returns ``(state, outputs, completed, meta)`` with
+    ``outputs`` a dict of stacked arrays (leading axis: chunk).
     """
     path = os.fspath(path)
     try:
@@ -163,28 +165,24 @@ def load_checkpoint(path, state_template, output_template=None):
         raise ParameterError("checkpoint", path, f"a granmf checkpoint file ({exc})") from None
     if header.get("format") != _FORMAT:
         raise ParameterError("checkpoint", path, f"a {_FORMAT} file")
-    state = _restore(data, "state", state_template, path)
-    n_done = header["completed"]
-    outputs = None
-    if output_template is not None and n_done > 0:
-        stacked = _tree().tree_util.tree_map(
-            lambda x: np.empty((n_done, *np.shape(_to_numpy(x))), _to_numpy(x).dtype),
-            output_template,
-        )
-        outputs = _restore(data, "out", stacked, path)
-    return state, outputs, n_done, header.get("meta")
+    state = _restore(data, state_template, path)
+    outputs = {k[4:]: data[k] for k in data.files if k.startswith("out_")}
+    return state, outputs, header["completed"], header.get("meta")
 
 
-def _restore(data, prefix, template, path):
+def _restore(data, template, path):
+    prefix = "state"
     leaves, treedef = _flatten(template)
     names = sorted((k for k in data.files if k.startswith(prefix + "_")), key=_index)
     if len(names) != len(leaves):
         raise ParameterError(
-            "checkpoint", path, f"a checkpoint with {len(leaves)} {prefix} arrays (has {len(names)})"
+            "checkpoint",
+            path,
+            f"a checkpoint with {len(leaves)} {prefix} arrays (has {len(names)})",
         )
     jax = _tree()
     restored = []
-    for name, ref in zip(names, leaves):
+    for name, ref in zip(names, leaves, strict=True):
         arr = data[name]
         want = _to_numpy(ref)
         if arr.shape != want.shape or arr.dtype != want.dtype:
@@ -205,14 +203,10 @@ def _index(name: str) -> int:
 
 
 def _stack(outputs):
+    """List of per-chunk output dicts -> dict of arrays stacked along a new leading axis."""
     if not outputs:
-        return None
-    return _tree().tree_util.tree_map(lambda *xs: np.stack([_to_numpy(x) for x in xs]), *outputs)
-
-
-def _unstack(stacked, n):
-    jax = _tree()
-    return [jax.tree_util.tree_map(lambda x, k=k: x[k], stacked) for k in range(n)]
+        return {}
+    return {name: np.stack([np.asarray(o[name]) for o in outputs]) for name in outputs[0]}
 
 
 def run_chunked(
@@ -232,8 +226,9 @@ def run_chunked(
     Parameters
     ----------
     step_chunk:
-        ``(state, i) -> (state, output)``; ``i`` is the chunk index (a Python int), e.g. for
-        ``jax.random.fold_in``.  Usually a jitted ``lax.scan``.
+        ``(state, i) -> (state, output)`` with ``output`` a dict of arrays (or ``None``);
+        ``i`` is the chunk index (a Python int), e.g. for ``jax.random.fold_in``.  Usually a
+        jitted ``lax.scan``.
     state:
         Initial state pytree (and, when resuming, the template of the saved one).
     n_chunks:
@@ -266,6 +261,7 @@ def run_chunked(
     resume = checkpoint is not None and os.path.exists(checkpoint)
     if resume:
         state, saved, start, saved_meta = load_checkpoint(checkpoint, state)
+        outputs = [{name: x[k] for name, x in saved.items()} for k in range(start)]
         if saved_meta != meta:
             raise ParameterError(
                 "checkpoint",
@@ -276,21 +272,17 @@ def run_chunked(
             raise ParameterError("n_chunks", n_chunks, f"[{start}, inf) (checkpoint has {start})")
     interrupted = False
     done_since_save = 0
-    template_out = None
     with progress_bar(n_chunks, desc=desc, initial=start, enabled=progress, unit="chunk") as bar:
         i = start
         try:
             while i < n_chunks:
                 new_state, out = step_chunk(state, i)
-                if resume and template_out is None and start > 0:
-                    # outputs saved in the checkpoint: load them now that a template exists
-                    _, saved, _, _ = load_checkpoint(checkpoint, state, out)
-                    outputs = _unstack(saved, start)
-                template_out = out
-                state = new_state
-                outputs.append(_tree().tree_util.tree_map(_to_numpy, out))
-                i += 1
-                done_since_save += 1
+                out = {} if out is None else {name: np.asarray(x) for name, x in out.items()}
+                with _deferred_interrupt():  # commit state and output together
+                    state = new_state
+                    outputs.append(out)
+                    i += 1
+                    done_since_save += 1
                 bar.update(1)
                 if postfix is not None:
                     bar.set_postfix(postfix(out), refresh=False)
@@ -299,24 +291,14 @@ def run_chunked(
                     done_since_save = 0
         except KeyboardInterrupt:
             interrupted = True
-    if resume and template_out is None and start > 0:
-        # nothing new ran (already complete, or interrupted at once): outputs need a template
-        outputs = _load_outputs_without_template(checkpoint, start)
     if checkpoint is not None and done_since_save > 0:
         save_checkpoint(checkpoint, state, outputs, i, meta)
-    state = _tree().tree_util.tree_map(_to_numpy, state)
+    state = _tree().tree_util.tree_map(lambda x: x if _is_key(x) else np.asarray(x), state)
     return ChunkedRun(
         state=state,
-        outputs=_stack(outputs) if isinstance(outputs, list) else outputs,
+        outputs=_stack(outputs),
         completed=i,
         interrupted=interrupted,
         resumed_from=start,
         checkpoint=checkpoint,
     )
-
-
-def _load_outputs_without_template(path, n_done):
-    """Saved outputs as a flat tuple of stacked arrays when no chunk output is available."""
-    data = np.load(path, allow_pickle=False)
-    names = sorted((k for k in data.files if k.startswith("out_")), key=_index)
-    return _unstack(tuple(data[k] for k in names), n_done) if names else []

@@ -1,0 +1,164 @@
+"""``granmf dsmc``: DSMC of the homogeneous rough granular gas (driven or free cooling).
+
+Prints the steady ``T_tr/T_rot`` (batch-means standard error), the temperatures, the
+collision count and rate and the Sonine coefficient ``a2``, next to the mean-field models.
+Checkpoints after every chunk: an interrupted run (Ctrl-C) keeps its checkpoint and the same
+command resumes it with identical numbers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import tempfile
+
+from ..collision import RULES
+from ..params import PAPER_MATERIAL, Material, ParameterError
+
+EPILOG = """\
+defaults: the paper's brass disks (r = 0.64, beta0 = 0.7, mu = 0.14, q = 1/2, radius 3 mm,
+mass 4.6e-4 kg) at area fraction 0.166, driven by a white-noise thermostat with
+H = 1e-4 J/s (dT_tr/dt of Eq. (1)).  --cooling runs free cooling instead.
+The first --discard fraction of the steps is dropped as transient.  Method: docs/dsmc.md."""
+
+#: the mean-field model that is exact (under its assumptions) for each rule, and others shown
+_MODELS = {"constant": ("A",), "walton-translational": ("D", "B"), "walton": ("E", "C")}
+
+
+def add_parser(p: argparse.ArgumentParser) -> None:
+    p.epilog = EPILOG
+    p.formatter_class = argparse.RawDescriptionHelpFormatter
+    m = PAPER_MATERIAL
+    p.add_argument("--rule", choices=RULES, default="walton", help="tangential restitution rule")
+    p.add_argument("--e", type=float, default=m.e, help="normal restitution (the paper's r)")
+    p.add_argument("--beta0", type=float, default=m.beta0, help="tangential restitution")
+    p.add_argument("--mu", type=float, default=m.mu, help="Coulomb friction (inf: no slip)")
+    p.add_argument("--q", type=float, default=m.q, help="moment of inertia I = q m a^2")
+    p.add_argument("--dim", type=int, default=2, help="2 (disks) or 3 (spheres)")
+    p.add_argument("--phi", type=float, default=0.166, help="packing fraction")
+    p.add_argument("--radius", type=float, default=3e-3, help="particle radius a (m)")
+    p.add_argument("--mass", type=float, default=4.6e-4, help="particle mass (kg)")
+    p.add_argument("--n", type=int, default=100_000, help="number of particles")
+    p.add_argument("--steps", type=int, default=2000, help="DSMC steps (~0.2 collisions each)")
+    p.add_argument("--chunk", type=int, default=100, help="steps per chunk / checkpoint")
+    drive = p.add_mutually_exclusive_group()
+    drive.add_argument("--drive", type=float, default=None, metavar="H", help="H in J/s")
+    drive.add_argument("--cooling", action="store_true", help="free cooling (H = 0)")
+    p.add_argument("--T0", type=float, default=None, help="initial T_tr = T_rot (J)")
+    p.add_argument("--discard", type=float, default=0.5, help="transient fraction dropped")
+    p.add_argument("--batches", type=int, default=20, help="batches for the error bars")
+    p.add_argument("--seed", type=int, default=0, help="jax.random seed")
+    p.add_argument("--out", default=None, help="write the series and histograms (.npz)")
+    p.add_argument("--checkpoint", default=None, help="checkpoint file (default: OUT.ckpt.npz)")
+    p.add_argument("--format", choices=("text", "json"), default="text")
+
+
+def _write_npz(path, result, summary) -> None:
+    import numpy as np
+
+    directory = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(dir=directory, suffix=".npz")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            np.savez(
+                f,
+                **{f"series_{k}": v for k, v in result.series.items()},
+                **result.hists,
+                edges_v=result.edges_v,
+                edges_gamma=result.edges_gamma,
+                summary=np.array(json.dumps(summary)),
+            )
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+
+
+def _text(summary, args, models) -> str:
+    lines = [
+        f"DSMC {args.rule}, {args.dim}D, N={args.n}, {summary['steps']} steps, "
+        + ("free cooling" if summary["H"] == 0 else f"H={summary['H']:g} J/s"),
+        f"  T_tr/T_rot      {summary['ratio']:.5g} +- {summary['ratio_err']:.2g}",
+        f"  T_tr, T_rot     {summary['T_tr']:.5g} J, {summary['T_rot']:.5g} J",
+        f"  collisions      {summary['collisions']}  (acceptance {summary['acceptance']:.3f})",
+        f"  collision rate  {summary['collision_rate']:.5g} /s per particle "
+        f"(Enskog {summary['nu_enskog']:.5g} /s)",
+        f"  a2              {summary['a2']:+.4f} +- {summary['a2_err']:.1g}",
+    ]
+    if models:
+        key = "steady" if summary["H"] > 0 else "cooling"
+        lines.append(
+            f"  mean field ({key})  " + ", ".join(f"{k} {v:.4g}" for k, v in models.items())
+        )
+    if summary["interrupted"]:
+        lines.append("  (interrupted: partial run)")
+    return "\n".join(lines)
+
+
+def _mean_field(args, cooling: bool) -> dict:
+    from .. import models
+
+    f = models.cooling_ratio if cooling else models.steady_state_ratio
+    out = {}
+    for name in _MODELS[args.rule]:
+        try:
+            out[name] = f(name, e=args.e, beta0=args.beta0, mu=args.mu, q=args.q, dim=args.dim)
+        except ParameterError:  # e.g. smooth particles: no ratio
+            continue
+    return out
+
+
+def run(args) -> int:
+    material = Material(e=args.e, beta0=args.beta0, mu=args.mu, q=args.q)
+    H = 0.0 if args.cooling else (1e-4 if args.drive is None else args.drive)
+    from ..dsmc.homogeneous import HomogeneousGas, run_homogeneous
+
+    gas = HomogeneousGas(
+        material, rule=args.rule, phi=args.phi, radius=args.radius, mass=args.mass,
+        drive=H, dim=args.dim,
+    )  # fmt: skip
+    if args.n < 2:
+        raise ParameterError("n", args.n, "[2, inf) particles")
+    checkpoint = args.checkpoint or (args.out + ".ckpt.npz" if args.out else None)
+    result = run_homogeneous(
+        gas, args.n, args.steps, key=args.seed, chunk=min(args.chunk, args.steps),
+        T_tr=args.T0, T_rot=args.T0, checkpoint=checkpoint,
+    )  # fmt: skip
+    if result.steps < 2 * args.batches:
+        print(f"granmf dsmc: interrupted after {result.steps} steps", file=sys.stderr)
+        return 130
+    s = result.steady(discard=args.discard, batches=args.batches)
+    summary = {
+        "ratio": s["ratio"][0],
+        "ratio_err": s["ratio"][1],
+        "T_tr": s["T_tr"][0] if H > 0 else float(result.T_tr[-1].mean()),
+        "T_rot": s["T_rot"][0] if H > 0 else float(result.T_rot[-1].mean()),
+        "collisions": int(result.collisions.sum()),
+        "collision_rate": s["collision_rate"][0],
+        "a2": s["a2"][0],
+        "a2_err": s["a2"][1],
+        "nu_enskog": s["nu_enskog"][0],
+        "acceptance": result.acceptance(),
+        "steps": result.steps,
+        "H": H,
+        "interrupted": result.interrupted,
+    }
+    if args.out:
+        _write_npz(args.out, result, summary)
+        if not result.interrupted and checkpoint and os.path.exists(checkpoint):
+            os.remove(checkpoint)
+    if args.format == "json":
+        keys = ("ratio", "ratio_err", "T_tr", "T_rot", "collisions", "collision_rate", "a2")
+        json.dump({k: summary[k] for k in keys}, sys.stdout)
+        sys.stdout.write("\n")
+    else:
+        print(_text(summary, args, _mean_field(args, cooling=H == 0)))
+    if result.interrupted:
+        where = f"; checkpoint {checkpoint}: rerun the same command to resume" if checkpoint else ""
+        print(f"granmf dsmc: interrupted after {result.steps} steps{where}", file=sys.stderr)
+        return 130
+    return 0 if math.isfinite(summary["ratio"]) else 1

@@ -1,0 +1,389 @@
+"""DSMC of the homogeneous rough granular gas against the mean field (models A-E, Eq. (1)).
+
+Statistical tolerances are 5 standard errors (batch means over time, replicas, or the
+jackknife of :func:`balance_ratio`).  Where DSMC and the mean field differ significantly the
+test does not widen the tolerance: it shows, with :func:`balance_ratio`, that the difference
+is carried by the measured translation-rotation correlation ``corr_vw`` and not by the shape
+of the distribution (``a2`` is measured and compatible with 0), i.e. that the mean field is
+exact under its own assumptions and the DSMC is exact for the actual state.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+import pytest
+
+from granmf import Material, ParameterError, models
+from granmf.dsmc import homogeneous as hg
+from granmf.dsmc import run_chunked
+from granmf.meanfield import solve_temperatures
+from helpers import assert_statistically_close
+
+PAPER = Material(e=0.64, beta0=0.7, mu=0.14, q=0.5)
+N, STEPS, CHUNK, REPLICAS = 1000, 1200, 400, 4
+H = 1e-4  # J/s
+
+
+@functools.cache
+def driven(rule: str, dim: int = 2, pairing: str = "affine"):
+    material = PAPER if dim == 2 else Material(e=0.64, beta0=0.7, mu=0.14, q=0.4)
+    gas = hg.HomogeneousGas(material, rule=rule, drive=H, dim=dim, pairing=pairing)
+    steps = STEPS if dim == 2 else 2 * CHUNK
+    return hg.run_homogeneous(gas, N, steps, key=7, chunk=CHUNK, replicas=REPLICAS)
+
+
+def _gaussian_sample(gas, n, seed):
+    """Independent Maxwellian velocities and angular velocities (T_tr = T_rot = 1e-5 J)."""
+    rng = np.random.default_rng(seed)
+    v = rng.normal(size=(n, gas.dim)) * math.sqrt(1e-5 / gas.mass)
+    w = rng.normal(size=(n,) if gas.dim == 2 else (n, 3)) * math.sqrt(1e-5 / gas.inertia)
+    return v, w
+
+
+def _state_balance(res, *, shuffle=False, seed=0):
+    """balance_ratio of the final states of all replicas, pooled (pairs of particles are
+    independent under molecular chaos, so pooling replicas is legitimate)."""
+    state = hg.GasState(x=res.state.x.reshape(-1, res.state.x.shape[-1]), key=None)
+    v, w = np.asarray(state.v), np.asarray(state.w)
+    if shuffle:  # keep both marginals, remove the translation-rotation correlation
+        w = w[np.random.default_rng(seed).permutation(w.shape[0])]
+    return hg.balance_ratio(res.gas, v, w, pairs=60_000, seed=seed)
+
+
+# ----------------------------------------------------------------------------- collision rate
+
+
+def test_collision_rate_is_enskog():
+    """Measured collisions per particle and second = 2 n sigma g2 sqrt(pi T_tr/m).
+
+    For a non-Gaussian gas the rate is nu (1 - a2/16); |a2| < 2e-3 here, below the error.
+    """
+    s = driven("constant").steady()
+    rate, err = s["collision_rate"]
+    nu, nu_err = s["nu_enskog"]
+    print(f"rate {rate:.4f} +- {err:.4f} /s, Enskog {nu:.4f} +- {nu_err:.4f}, a2 {s['a2']}")
+    assert_statistically_close(rate, nu, math.hypot(err, nu_err))
+
+
+def test_enskog_frequency_formula():
+    """2D: nu = 2 n sigma g2 sqrt(pi T/m) = 4 phi g2 sqrt(T) / (a sqrt(pi m)); and nu T (1-e^2)/2
+    equals the mean field's smooth cooling G A T^{3/2} with A = (1-e^2)/4."""
+    phi, a, m, T = 0.2, 3e-3, 4.6e-4, 2e-5
+    g2 = models.pair_correlation(phi, dim=2)
+    nu = hg.enskog_collision_frequency(T, phi=phi, radius=a, mass=m, dim=2)
+    n = phi / (math.pi * a * a)
+    assert nu == pytest.approx(2 * n * 2 * a * g2 * math.sqrt(math.pi * T / m), rel=1e-13)
+    G = models.collision_prefactor(phi, radius=a, mass=m, dim=2)
+    e = 0.8
+    assert nu * T * (1 - e * e) / 2 == pytest.approx(G * (1 - e * e) / 4 * T**1.5, rel=1e-13)
+    nu3 = hg.enskog_collision_frequency(T, phi=phi, radius=a, mass=m, dim=3)
+    G3 = models.collision_prefactor(phi, radius=a, mass=m, dim=3)
+    assert nu3 * T * (1 - e * e) / 3 == pytest.approx(G3 * (1 - e * e) / 4 * T**1.5, rel=1e-13)
+
+
+# ------------------------------------------------------------------- steady ratios vs models
+
+
+@pytest.mark.parametrize(
+    ("rule", "model", "dim"),
+    [
+        ("constant", "A", 2),
+        ("walton-translational", "D", 2),
+        ("walton", "E", 2),
+        ("constant", "A", 3),
+    ],
+)
+def test_steady_ratio_against_mean_field(rule, model, dim):
+    """DSMC T_tr/T_rot against the model, with the deviation decomposed.
+
+    1. balance_ratio of the DSMC states reproduces the DSMC ratio (the sampler satisfies
+       its own exact rotational balance);
+    2. balance_ratio of independent Gaussian v, w reproduces the model (the model is the
+       exact mean field of this collision rule: Monte Carlo vs closed form);
+    3. the DSMC states with w shuffled (a2 and the marginals kept, correlations removed)
+       also give the model: the non-Gaussian shape does not matter at this precision
+       (|a2| ~ 1e-3), so the DSMC - model deviation is the translation-rotation
+       correlation corr_vw, which is measured and significant.
+    """
+    res = driven(rule, dim)
+    s = res.steady()
+    ratio, err = s["ratio"]
+    q = res.gas.material.q
+    theory = models.steady_state_ratio(model, e=0.64, beta0=0.7, mu=0.14, q=q, dim=dim)
+    bal, bal_err = _state_balance(res)
+    shuf, shuf_err = _state_balance(res, shuffle=True)
+    v, w = _gaussian_sample(res.gas, 60_000, seed=1)
+    gauss, gauss_err = hg.balance_ratio(res.gas, v, w, pairs=60_000)
+    print(
+        f"{rule} {dim}D: DSMC {ratio:.4f} +- {err:.4f}, model {model} {theory:.4f} "
+        f"(deviation {(ratio - theory) / theory:+.2%} = {(ratio - theory) / err:+.1f} sigma); "
+        f"balance(state) {bal:.4f} +- {bal_err:.4f}, balance(shuffled) {shuf:.4f} +- "
+        f"{shuf_err:.4f}, balance(Gauss) {gauss:.4f} +- {gauss_err:.4f}; "
+        f"a2 {s['a2'][0]:+.4f} +- {s['a2'][1]:.4f}, a2_rot {s['a2_rot'][0]:+.4f}, "
+        f"corr_vw {s['corr_vw'][0]:+.4f} +- {s['corr_vw'][1]:.4f}"
+    )
+    assert_statistically_close(bal, ratio, math.hypot(bal_err, err))
+    assert_statistically_close(gauss, theory, gauss_err)
+    assert_statistically_close(shuf, theory, shuf_err)
+    assert abs(s["a2"][0]) < 5 * s["a2"][1] + 5e-3
+    if abs(ratio - theory) > 5 * err:  # a significant deviation must come with correlations
+        assert s["corr_vw"][0] > 5 * s["corr_vw"][1]
+        assert (ratio - theory) * (bal - shuf) > 0
+
+
+def test_walton_real_angle_closer_to_E_than_C():
+    """Model C (beta averaged over the impact-angle distribution) vs E (beta(gamma) inside
+    the integrals): the DSMC of Walton's rule on the real angle is much closer to E."""
+    ratio, err = driven("walton").steady()["ratio"]
+    c = models.steady_state_ratio("C", e=0.64, beta0=0.7, mu=0.14)
+    e = models.steady_state_ratio("E", e=0.64, beta0=0.7, mu=0.14)
+    print(
+        f"DSMC {ratio:.4f} +- {err:.4f}: model C {c:.4f} ({(c - ratio) / err:+.0f} sigma), "
+        f"model E {e:.4f} ({(e - ratio) / err:+.0f} sigma)"
+    )
+    assert abs(ratio - e) < 0.25 * abs(ratio - c)
+
+
+def test_affine_and_random_pairing_agree():
+    """The cheap affine-permutation pairing gives the same steady state as full random
+    permutations (ratio and a2 within 5 combined standard errors)."""
+    a = driven("constant").steady()
+    b = driven("constant", pairing="random").steady()
+    for name in ("ratio", "a2", "corr_vw"):
+        assert_statistically_close(a[name][0], b[name][0], math.hypot(a[name][1], b[name][1]))
+
+
+# ----------------------------------------------------------------------------- free cooling
+
+
+COOL = Material(e=0.9, beta0=0.4)
+
+
+@functools.cache
+def cooling(steps, majorant_factor=1.0):
+    gas = hg.HomogeneousGas(COOL, rule="constant", drive=0.0, majorant_factor=majorant_factor)
+    return hg.run_homogeneous(
+        gas, 1000, steps, key=3, chunk=steps, replicas=4, T_tr=2e-5, T_rot=5e-6
+    )
+
+
+def _ode_deviation(res, t_end):
+    """Relative deviation of T_tr, T_rot from the model-A ODE at time ``t_end``: mean and
+    standard error over replicas (the DSMC interpolated to t_end; the ODE is saved there)."""
+    sol = solve_temperatures(
+        "A", res.gas.meanfield_params(), (2e-5, 5e-6), t1=t_end, saveat=[t_end]
+    )
+    out = []
+    for name, ode in (("T_tr", float(sol.T_tr[-1])), ("T_rot", float(sol.T_rot[-1]))):
+        sim = getattr(res, name)
+        at = np.array([np.interp(t_end, res.time[:, r], sim[:, r]) for r in range(sim.shape[1])])
+        rel = at / ode - 1.0
+        out.append((rel.mean(), rel.std(ddof=1) / math.sqrt(rel.size)))
+    return out
+
+
+def test_free_cooling_follows_the_ode():
+    """Free cooling from a Maxwellian start over ~4 collisions per particle (a2 still small)
+    against Eq. (1) with model A (the mean field of constant beta).
+
+    A DSMC step applies all its collisions to the pre-step velocities, an explicit
+    (first-order) time splitting: each step removes a fraction h ~ 5 % of the energy and the
+    transient is off by O(h) (here ~1 %, visible at 5 sigma).  The test therefore runs the
+    same physical time with the step 4 times shorter (``majorant_factor=4``) and checks
+    (i) first-order convergence and (ii) that the Richardson extrapolation to dt -> 0,
+    ``(4 d_4 - d_1) / 3``, agrees with the ODE within 5 standard errors.
+    """
+    coarse, fine = cooling(20), cooling(80, 4.0)
+    t_end = 0.95 * min(coarse.time[-1].min(), fine.time[-1].min())
+    for (d1, e1), (d4, e4), name in zip(
+        _ode_deviation(coarse, t_end), _ode_deviation(fine, t_end), ("T_tr", "T_rot"), strict=True
+    ):
+        ext, ext_err = (4 * d4 - d1) / 3, math.hypot(4 * e4, e1) / 3
+        print(
+            f"{name}: DSMC/ODE - 1 = {d1:+.4f} +- {e1:.4f} (dt), {d4:+.4f} +- {e4:.4f} (dt/4),"
+            f" extrapolated {ext:+.4f} +- {ext_err:.4f}"
+        )
+        assert_statistically_close(ext, 0.0, ext_err)
+        assert abs(d4) < abs(d1) or abs(d1) < 5 * e1
+
+
+def test_free_cooling_reaches_haff_law():
+    """Late free cooling (~60 collisions per particle): Haff's law T_tr^-1/2 = s t + c holds
+    (the same slope in both halves of the window), T_tr/T_rot is stationary; the
+    DSMC slope and ratio are printed against the mean field's asymptotic values
+    G (A - B r_c)/2 and cooling_ratio("A") with their standard errors and the measured a2.
+    """
+    res = cooling(300)
+    late = slice(150, None)
+    t, T = res.time[late], res.T_tr[late]
+
+    def slope(sl):
+        return np.array([np.polyfit(t[sl, r], T[sl, r] ** -0.5, 1)[0] for r in range(4)])
+
+    slopes, s1, s2 = slope(slice(None)), slope(slice(0, 75)), slope(slice(75, None))
+    # Haff: d T^-1/2 / dt is constant -- the same in both halves of the window
+    assert_statistically_close((s2 - s1).mean(), 0.0, (s2 - s1).std(ddof=1) / 2)
+    ratio = res.T_tr[late] / res.T_rot[late]
+    first, second = ratio[:75].mean(axis=0), ratio[75:].mean(axis=0)
+    drift = second - first
+    assert_statistically_close(drift.mean(), 0.0, drift.std(ddof=1) / 2)
+    mf = res.gas.meanfield_params()
+    coeff = models.coefficients("A", e=COOL.e, beta0=COOL.beta0, mu=math.inf)
+    r_c = 1.0 / models.cooling_ratio("A", e=COOL.e, beta0=COOL.beta0, mu=math.inf)
+    haff = mf.collision_prefactor() * (coeff.A - coeff.B * r_c) / 2.0
+    d = 2
+    a2 = d / (d + 2) * res.v4[late] / (res.T_tr[late] * d / res.gas.mass) ** 2 - 1
+    print(
+        f"Haff slope DSMC {np.mean(slopes):.4g} +- {np.std(slopes, ddof=1) / 2:.2g}, "
+        f"mean field {haff:.4g} ({np.mean(slopes) / haff - 1:+.2%}); T_tr/T_rot DSMC "
+        f"{ratio.mean():.4f} +- {ratio.mean(axis=0).std(ddof=1) / 2:.4f}, mean field "
+        f"{1 / r_c:.4f}; a2 {a2.mean():+.4f}"
+    )
+
+
+# ------------------------------------------------------------------- kernel, conservation
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_normals_follow_the_collision_kernel(dim):
+    """n is a unit vector with g.n < 0 and density |g.n| (2D: sin uniform; 3D: cos^2
+    uniform): Kolmogorov-Smirnov against the exact laws."""
+    from scipy import stats
+
+    rng = np.random.default_rng(5)
+    g = rng.normal(size=(200_000, dim))
+    nrm, gabs = hg._sample_normals(g, rng.random((200_000, dim - 1)), dim, xp=np)
+    np.testing.assert_allclose(np.linalg.norm(nrm, axis=1), 1.0, rtol=1e-12)
+    cos = -np.sum(g * nrm, axis=1) / gabs
+    assert np.all(cos > 0)
+    law = np.sqrt(1 - cos**2) if dim == 2 else cos**2  # uniform on (0, 1) under the kernel
+    assert stats.kstest(law, "uniform").pvalue > 1e-4
+
+
+def test_impact_angles_of_accepted_collisions():
+    """Accepted collisions have a translational impact angle gamma12 with density
+    -cos(gamma12) on (pi/2, pi) (the kernel |g.n|, the P(gamma) of model B)."""
+    res = driven("constant")
+    counts = res.hist_gamma12
+    edges = res.edges_gamma
+    p = np.sin(edges[:-1]) - np.sin(edges[1:])  # integral of -cos over each bin
+    expected = counts.sum() * p / p.sum()
+    chi2 = np.sum((counts - expected) ** 2 / expected)
+    dof = counts.size - 1
+    assert chi2 < dof + 5 * math.sqrt(2 * dof)
+    assert res.hist_gamma.sum() == counts.sum() > 0
+
+
+def test_elastic_smooth_gas_conserves_energy_and_momentum():
+    """e = 1, beta0 = -1: every collision conserves the translational energy exactly and
+    leaves the spins alone; total momentum stays zero."""
+    gas = hg.HomogeneousGas(Material(e=1.0, beta0=-1.0), rule="constant")
+    # the shapes of cooling(20): the compiled chunk is reused
+    res = hg.run_homogeneous(gas, 1000, 20, key=1, chunk=20, replicas=4, T_tr=1e-5, T_rot=3e-6)
+    np.testing.assert_allclose(res.T_tr, 1e-5, rtol=1e-12)
+    np.testing.assert_allclose(res.T_rot, 3e-6, rtol=1e-12)
+    v = np.asarray(res.state.v)
+    assert np.abs(v.sum(axis=1)).max() < 1e-12 * np.abs(v).sum(axis=1).min()
+    assert res.collisions.sum() > 0
+
+
+def test_driven_gas_keeps_zero_momentum_and_histograms_are_thermal():
+    res = driven("walton")
+    v = np.asarray(res.state.v)
+    assert np.abs(v.sum(axis=1)).max() < 1e-10 * np.abs(v).sum(axis=1).max()
+    centres = 0.5 * (res.edges_v[1:] + res.edges_v[:-1])
+    pdf = res.hist_v / (res.hist_v.sum() * np.diff(res.edges_v))
+    assert np.sum(pdf * centres**2 * np.diff(res.edges_v)) == pytest.approx(1.0, abs=0.02)
+
+
+def test_step_and_init_pair():
+    gas = hg.HomogeneousGas(PAPER, rule="walton", drive=H)
+    state = hg.init(gas, 64, 0, T_tr=1e-5, T_rot=2e-6)
+    assert float(hg._moments(state.x, gas)["T_tr"]) == pytest.approx(1e-5, rel=1e-12)
+    new, info = hg.step(gas, state)
+    assert float(new.time) == pytest.approx(float(info["dt"])) and float(info["dt"]) > 0
+    again, _info2 = hg.step(gas, state)
+    np.testing.assert_array_equal(np.asarray(new.x), np.asarray(again.x))
+
+
+# ------------------------------------------------------------- reproducibility, checkpoints
+
+
+def _small(**kw):
+    gas = hg.HomogeneousGas(PAPER, rule="walton", drive=H)
+    return hg.run_homogeneous(gas, 200, 40, chunk=10, **kw)
+
+
+def test_same_key_same_numbers():
+    a, b, c = _small(key=11), _small(key=11), _small(key=12)
+    for name in ("T_tr", "T_rot", "collisions", "time"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    assert not np.array_equal(a.T_tr, c.T_tr)
+
+
+def test_checkpoint_resume_is_identical(tmp_path):
+    path = tmp_path / "run.ckpt.npz"
+    whole = _small(key=4)
+    gas = hg.HomogeneousGas(PAPER, rule="walton", drive=H)
+    first = hg.run_homogeneous(gas, 200, 20, chunk=10, key=4, checkpoint=path)
+    assert first.steps == 20 and path.exists()
+    resumed = hg.run_homogeneous(gas, 200, 40, chunk=10, key=4, checkpoint=path)
+    for name in ("T_tr", "T_rot", "collisions", "time", "dt"):
+        np.testing.assert_array_equal(getattr(resumed, name), getattr(whole, name))
+    np.testing.assert_array_equal(resumed.state.x, whole.state.x)
+    np.testing.assert_array_equal(resumed.hist_v, whole.hist_v)
+    with pytest.raises(ParameterError, match="checkpoint"):  # other parameters: refused
+        hg.run_homogeneous(gas, 200, 40, chunk=10, key=5, checkpoint=path)
+
+
+def test_interrupt_keeps_completed_chunks(tmp_path):
+    """Ctrl-C inside a chunk: the completed chunks are returned and checkpointed, and the
+    resumed run equals an uninterrupted one."""
+    path = tmp_path / "c.npz"
+
+    def chunk(state, i):
+        if i == 3 and not chunk.interrupted:
+            chunk.interrupted = True
+            raise KeyboardInterrupt
+        rng = np.random.default_rng(int(state["seed"]))
+        x = state["x"] + rng.normal()
+        return {"x": x, "seed": state["seed"] + 1}, {"x": x}
+
+    chunk.interrupted = False
+    start = {"x": np.zeros(3), "seed": np.int64(0)}
+    part = run_chunked(chunk, start, 6, checkpoint=path)
+    assert part.interrupted and part.completed == 3 and part.outputs["x"].shape == (3, 3)
+    done = run_chunked(chunk, start, 6, checkpoint=path)
+    ref = run_chunked(chunk, start, 6)
+    assert done.resumed_from == 3 and not done.interrupted
+    np.testing.assert_array_equal(done.outputs["x"], ref.outputs["x"])
+
+
+# ----------------------------------------------------------------------------- bad input
+
+
+@pytest.mark.parametrize(
+    ("make", "name"),
+    [
+        (lambda: hg.run_homogeneous(hg.HomogeneousGas(PAPER), 1, 10), "n"),
+        (lambda: hg.HomogeneousGas(PAPER, drive=-1.0), "drive"),
+        (lambda: hg.HomogeneousGas(Material(e=1.2, beta0=0.5)), "e"),
+        (lambda: hg.HomogeneousGas(PAPER, rule="bogus"), "rule"),
+        (lambda: hg.HomogeneousGas(PAPER, phi=0.95), "phi"),
+        (lambda: hg.run_homogeneous(hg.HomogeneousGas(PAPER), 10, 15, chunk=10), "steps"),
+        (lambda: hg.init(hg.HomogeneousGas(PAPER), 10, 0, T_tr=-1.0), "T_tr"),
+    ],
+)
+def test_bad_input_is_refused(make, name):
+    with pytest.raises(ParameterError) as info:
+        make()
+    assert info.value.name == name
+
+
+def test_notebook_runs():
+    from helpers import run_notebook
+
+    run_notebook("04_dsmc_homogeneous.ipynb")
