@@ -1,0 +1,243 @@
+"""``granmf table1``: DSMC of the vibrated cell for the runs of the paper's Table 1.
+
+For each run (phi, A, A omega) the cold-zone ``T_y/T_x`` and ``T_tr/T_rot`` are simulated
+(:func:`granmf.dsmc.cell.run`) and printed with their standard errors next to the measured
+values; then the flux balance, Eq. (13), is fed with the simulated ``N_H``, ``H_H``, ``R_T``
+and compared with the simulated cold-zone ``T_y`` (:func:`granmf.dsmc.cell.flux_balance_check`).
+
+``--out FILE.npz`` keeps the finished runs (written atomically after every run, in the
+format of :func:`granmf.dsmc.save_checkpoint`: the results are JSON in its header) and a
+checkpoint of the run in progress (``FILE.npz.runK.ckpt.npz``); rerunning the same command
+resumes.  Ctrl-C stops
+after saving what was computed.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import sys
+
+from ..params import ParameterError
+
+#: run settings: default and --quick (n_sim simulation particles, times in s)
+SETTINGS = {
+    "full": {"n_sim": 2400, "duration": 20.0, "transient": 3.0},
+    "quick": {"n_sim": 1200, "duration": 5.0, "transient": 2.0},
+}
+
+
+def add_parser(p):
+    p.add_argument("--quick", action="store_true", help="short runs (about 20 s for one run)")
+    p.add_argument(
+        "--run",
+        type=int,
+        action="append",
+        metavar="K",
+        help="only run K of Table 1 (1-10: 1-5 phi = 16.6%%, 6-10 phi = 8.3%%); repeatable",
+    )
+    p.add_argument("--format", choices=("text", "json", "csv"), default="text")
+    p.add_argument("--seed", type=int, default=0, help="jax.random seed (run K uses fold_in K)")
+    p.add_argument("--n-sim", type=int, help="simulation particles per run")
+    p.add_argument("--duration", type=float, help="measured time per run (s)")
+    p.add_argument("--transient", type=float, help="discarded transient per run (s)")
+    p.add_argument("--wall", choices=("smooth", "rough"), default="smooth")
+    p.add_argument("--rule", choices=("walton", "walton-translational", "constant"),
+                   default="walton")  # fmt: skip
+    p.add_argument("--out", metavar="FILE.npz", help="save results atomically; resume")
+    p.add_argument("--plot", metavar="FILE.png", help="figure of the flux-balance check")
+    p.add_argument(
+        "--plot-profiles",
+        metavar="PREFIX",
+        help="Fig. 8-style profiles and Figs. 9-10-style distributions of every run, "
+        "PREFIX-runK-profiles.png and PREFIX-runK-distributions.png",
+    )
+
+
+def _settings(args) -> dict:
+    s = dict(SETTINGS["quick" if args.quick else "full"])
+    for name in ("n_sim", "duration", "transient"):
+        value = getattr(args, name)
+        if value is not None:
+            s[name] = value
+    s.update(seed=args.seed, wall=args.wall, rule=args.rule)
+    return s
+
+
+def _save(path, settings, done):
+    """Store the finished runs atomically (the shared checkpoint writer: tmp file + rename)."""
+    from ..dsmc import save_checkpoint
+
+    results = {str(k): r for k, r in done.items()}
+    save_checkpoint(path, {}, None, len(done), meta={"settings": settings, "results": results})
+
+
+def _load(path, settings):
+    if path is None or not os.path.exists(path):
+        return {}
+    from ..dsmc import load_checkpoint
+
+    meta = load_checkpoint(path, {})[3] or {}
+    if meta.get("settings") != settings:
+        raise ParameterError(
+            "out", path, f"a file of the same settings (has {meta.get('settings')}, "
+            f"requested {settings}); use another --out"
+        )  # fmt: skip
+    return {int(k): v for k, v in meta.get("results", {}).items()}
+
+
+def _row(k, case, res):
+    def ratio(sim, err, paper):
+        return {"sim": sim, "err": err, "paper": paper, "deviation": sim - paper,
+                "n_sigma": (sim - paper) / err if err > 0 else math.inf}  # fmt: skip
+
+    return {
+        "run": k,
+        "phi": case.phi,
+        "A": case.amplitude,
+        "A_omega": case.a_omega,
+        "frequency": case.frequency,
+        "Ty_over_Tx": ratio(*res.ratio_yx, case.ty_over_tx),
+        "Ttr_over_Trot": ratio(*res.ratio_tr_rot, case.ttr_over_trot),
+        "result": res.to_dict(),
+    }
+
+
+def run(args) -> int:
+    from ..experiment import TABLE1
+
+    selected = sorted(set(args.run)) if args.run else list(range(1, len(TABLE1) + 1))
+    for k in selected:
+        if not 1 <= k <= len(TABLE1):
+            raise ParameterError("run", k, f"[1, {len(TABLE1)}]")
+    settings = _settings(args)
+    if settings["n_sim"] < 2:
+        raise ParameterError("n_sim", settings["n_sim"], "integers >= 2")
+    done = _load(args.out, settings)
+    interrupted = _simulate(selected, settings, done, args.out)
+    rows = [done[k] for k in selected if k in done]
+    if not rows:
+        print("granmf table1: interrupted before any run finished", file=sys.stderr)
+        return 130
+    check = _check(rows)
+    if args.plot:
+        from ..plotting import plot_flux_balance_check
+
+        plot_flux_balance_check(check, args.plot)
+    if args.plot_profiles:
+        _plot_runs(rows, args.plot_profiles)
+    out = {"runs": [{k: v for k, v in r.items() if k != "result"} for r in rows],
+           "flux_balance": check, "settings": settings}  # fmt: skip
+    print(_format(out, args.format), end="")
+    if interrupted:
+        print("granmf table1: interrupted; rerun the same command to resume", file=sys.stderr)
+        return 130
+    return 0
+
+
+def _simulate(selected, settings, done, out_path) -> bool:
+    """Run the missing cases; returns True if interrupted (Ctrl-C)."""
+    from .._jax import jax
+    from ..dsmc.cell import run_table1_case
+    from ..experiment import TABLE1
+
+    key = jax.random.key(settings["seed"])
+    kw = {k: settings[k] for k in ("n_sim", "duration", "transient", "wall", "rule")}
+    for k in selected:
+        if k in done:
+            continue
+        case = TABLE1[k - 1]
+        ckpt = None if out_path is None else f"{out_path}.run{k}.ckpt.npz"
+        try:
+            res = run_table1_case(case, jax.random.fold_in(key, k), checkpoint=ckpt,
+                                  desc=f"run {k}/{len(TABLE1)}", **kw)  # fmt: skip
+        except KeyboardInterrupt:
+            return True
+        if res.interrupted:
+            return True
+        done[k] = _row(k, case, res)
+        if out_path is not None:
+            _save(out_path, settings, done)
+            if os.path.exists(ckpt):
+                os.remove(ckpt)
+    return False
+
+
+def _results(rows):
+    from ..dsmc.cell import VibratedCellResult
+
+    return [VibratedCellResult.from_dict(r["result"]) for r in rows]
+
+
+def _check(rows):
+    from ..dsmc.cell import flux_balance_check
+    from ..experiment import TABLE1
+
+    cases = [TABLE1[r["run"] - 1] for r in rows]
+    return flux_balance_check([c.cell for c in cases], [c.a_omega for c in cases], _results(rows))
+
+
+def _plot_runs(rows, prefix):
+    from ..plotting import plot_cell_distributions, plot_cell_profiles
+
+    for r, res in zip(rows, _results(rows), strict=True):
+        plot_cell_profiles(res, f"{prefix}-run{r['run']}-profiles.png")
+        plot_cell_distributions(res, f"{prefix}-run{r['run']}-distributions.png")
+
+
+def _format(out, fmt) -> str:
+    if fmt == "json":
+        return json.dumps(out, indent=1) + "\n"
+    runs, points = out["runs"], out["flux_balance"]["points"]
+    if fmt == "csv":
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(["run", "phi", "A", "A_omega", "Ty_over_Tx_sim", "Ty_over_Tx_err",
+                    "Ty_over_Tx_paper", "Ttr_over_Trot_sim", "Ttr_over_Trot_err",
+                    "Ttr_over_Trot_paper", "T_y_sim", "T_y_err", "T_y_eq13_r", "T_y_eq13_re",
+                    "n_hot", "n_hot_err"])  # fmt: skip
+        for r, p in zip(runs, points, strict=True):
+            a, b = r["Ty_over_Tx"], r["Ttr_over_Trot"]
+            w.writerow([r["run"], r["phi"], r["A"], r["A_omega"], a["sim"], a["err"],
+                        a["paper"], b["sim"], b["err"], b["paper"], p["T_y_sim"], p["T_y_err"],
+                        p["T_y_eq13_r"], p["T_y_eq13_re"], p["n_hot"], p["n_hot_err"]])  # fmt: skip
+        return buf.getvalue()
+    lines = [
+        "Table 1: cold-zone temperature ratios, DSMC (+- standard error) vs measured",
+        f"{'run':>3} {'phi':>6} {'A (mm)':>7} {'Aω (m/s)':>9} | {'Ty/Tx sim':>14} {'paper':>6} "
+        f"{'dev':>6} | {'Ttr/Trot sim':>14} {'paper':>6} {'dev':>6}",
+    ]
+    for r in runs:
+        a, b = r["Ty_over_Tx"], r["Ttr_over_Trot"]
+        lines.append(
+            f"{r['run']:>3} {r['phi']:>6.3f} {r['A'] * 1e3:>7.2f} {r['A_omega']:>9.3f} | "
+            f"{a['sim']:>7.3f} ± {a['err']:<5.3f}{a['paper']:>6.2f} {a['deviation']:>+6.2f} | "
+            f"{b['sim']:>7.3f} ± {b['err']:<5.3f}{b['paper']:>6.2f} {b['deviation']:>+6.2f}"
+        )
+    lines += [
+        "",
+        "Flux balance, Eq. (13) fed with the simulated N_H (H_H layer), R_T: T_y in 1e-6 J",
+        f"{'run':>3} {'N_H':>12} {'H_H mm':>6} {'T_y sim':>15} {'Eq13 r':>8} {'resid':>7} "
+        f"{'Eq13 r_e':>8} {'resid':>7}",
+    ]
+    for r, p in zip(runs, points, strict=True):
+        lines.append(
+            f"{r['run']:>3} {p['n_hot']:>6.3f} ± {p['n_hot_err']:<5.3f}"
+            f"{p['hot_layer'] * 1e3:>5.1f} "
+            f"{p['T_y_sim'] * 1e6:>7.3f} ± {p['T_y_err'] * 1e6:<5.3f}{p['T_y_eq13_r'] * 1e6:>8.3f} "
+            f"{p['rel_residual_r']:>+7.1%} {p['T_y_eq13_re'] * 1e6:>8.3f} "
+            f"{p['rel_residual_re']:>+7.1%}"
+        )
+    lines += ["", "Fit of N_H to the simulated (Aω, T_y) points (fit_flux_balance):"]
+    for f in out["flux_balance"]["fits"]:
+        res = ", ".join(f"{x * 1e6:+.3f}" for x in f["residuals"])
+        lines.append(
+            f"  N = {f['n_particles']:>2}, {'r_e' if f['effective_restitution'] else 'r  '}: "
+            f"N_H = {f['n_hot']:.3f} ± {f['n_hot_stderr']:.3f} (simulated "
+            f"{f['n_hot_simulated']:.3f}), chi2/dof = {f['chi2']:.1f}/{f['dof']}, "
+            f"residuals (1e-6 J): {res}"
+        )
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,365 @@
+"""Jitted kernel of the vibrated-cell DSMC (private; see :mod:`granmf.dsmc.cell`).
+
+One time step of length ``dt`` (lab frame, microgravity):
+
+1. **free flight with wall collisions.**  The top and bottom walls move rigidly with the cell,
+   ``y_wall(t) = y0 + A sin(omega t)``.  A particle whose straight flight ends beyond a
+   horizontal wall is collided at the exact contact time, found by safeguarded Newton iteration on
+   ``h(s) = n_y [y(s) - y_wall(t0 + s)]`` on the bracket (last event, ``dt``], against the
+   wall velocity ``V = A omega cos(omega (t0 + s))``; then it flies on.  Repeated hits within
+   a step (a slow particle caught again by the accelerating wall) are handled by the same loop
+   (``lax.while_loop`` over the still-penetrating particles, ``slots`` at a time).  A
+   particle still penetrating after ``max_rounds`` rounds (inelastic collapse on the wall) is
+   put on the wall with the wall's normal velocity and counted (``n_clamped``).  The fixed
+   lateral walls (they move with the cell along y, which only matters for rough walls) are
+   handled after the horizontal ones.
+2. **particle-particle collisions** in cells of size <= sigma/2 (the accessible region of
+   the centres, ``[a, d_h - a] x [a, d_v - a]`` in the cell frame), by random pairing within
+   each cell: every cell's particles are put in random order and paired (1,2), (3,4), ...;
+   a pair collides with probability ``M (M-1) / (2 floor(M/2)) * w g2(phi) sigma |g| dt / A_c``
+   (``M`` simulation particles in the cell of area ``A_c``, weight ``w`` real disks per
+   simulation particle), which makes the expected number of collisions of every pair exactly
+   Enskog's ``w g2 sigma |g| dt / A_c`` (the pairing probability of a given pair is
+   ``2 floor(M/2) / (M (M-1))``).  ``phi`` is the area fraction of the 3 x 3 block of cells
+   around the cell (1.5 sigma wide: one cell holds too few samples for an unbiased ``g2``).
+   After the collision the pair is displaced by ``+-delta n`` (collisional transfer, the
+   consistent Boltzmann algorithm; ``docs/vibrated_cell.md``).  The collision normal has the
+   hard-disk density ``|g.n|/2`` on the approaching half circle.
+3. **sampling** of the profiles, the cold zone and the energy tallies.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+from .._jax import jax, jnp
+from ..collision import collide
+from .homogeneous import _sample_normals  # the hard-disk normal density |g.n| (issue 5)
+
+#: quantities summed per y bin: count, vx^2, vy^2, w^2, |vy|, vx, vy
+N_BIN_FIELDS = 7
+#: cold-zone sums: count, vx^2, vy^2, w^2
+N_COLD_FIELDS = 4
+#: energy tallies: walls top/bottom, lateral walls, pair collisions (J per simulation particle)
+N_ENERGY = 3
+
+
+def henderson_g2(phi):
+    """Henderson's 2D pair correlation at contact ``(1 - 7 phi/16)/(1 - phi)^2``."""
+    return (1.0 - 7.0 * phi / 16.0) / (1.0 - phi) ** 2
+
+
+def wall_collide(v, w, wall_velocity, normal, *, e, beta0, mu, q, radius, rule):
+    """Collision of disks with a wall of infinite mass (mirror-image pair, see cell.py)."""
+    v_mirror = 2.0 * wall_velocity - v
+    v1, _, w1, _ = collide(
+        v, v_mirror, w, w, normal, e=e, beta0=beta0, mu=mu, q=q, radius=radius, rule=rule
+    )
+    return v1, w1
+
+
+def _kinetic(v, w, p):
+    return 0.5 * p["mass"] * jnp.sum(v * v, axis=-1) + 0.5 * p["inertia"] * w * w
+
+
+def _wall_kw(p, wall_rule):
+    if wall_rule == "smooth":
+        return {"e": p["alpha"], "beta0": -1.0, "mu": 0.0, "rule": "constant"}
+    return {"e": p["alpha"], "beta0": p["wall_beta0"], "mu": p["wall_mu"], "rule": "walton"}
+
+
+def _wall_y(t, p):
+    """Lab-frame offset of the cell ``A sin(omega t)`` (m) and its velocity (m/s)."""
+    ph = p["omega"] * t
+    return p["amp"] * jnp.sin(ph), p["amp"] * p["omega"] * jnp.cos(ph)
+
+
+def _horizontal_walls(st, t0, p, cfg):
+    """Free flight over one step with exact collisions on the moving top/bottom walls."""
+    dt = p["dt"]
+    lo_c, hi_c = p["radius"], p["height"] - p["radius"]  # contact positions in the cell frame
+    n = st["x"].shape[0]
+    slots, rounds = cfg["slots"], cfg["max_rounds"]
+    wall_kw = _wall_kw(p, cfg["wall_rule"])
+    off_end, _ = _wall_y(t0 + dt, p)
+
+    def penetrating(s):
+        y_end = s["y"] + s["v"][:, 1] * (dt - s["s"])
+        return (y_end < lo_c + off_end) | (y_end > hi_c + off_end)
+
+    def body(carry):
+        s, pen, k, e_in, n_hit = carry
+        idx = jnp.nonzero(pen, size=slots, fill_value=n)[0]
+        valid = idx < n
+        i = jnp.minimum(idx, n - 1)
+        y0, x0, s0 = s["y"][i], s["x"][i], s["s"][i]
+        v0, w0 = s["v"][i], s["w"][i]
+        y_end = y0 + v0[:, 1] * (dt - s0)
+        bottom = y_end < lo_c + off_end
+        ny = jnp.where(bottom, 1.0, -1.0)
+        contact = jnp.where(bottom, lo_c, hi_c)
+
+        def h(tau):
+            off, _ = _wall_y(t0 + tau, p)
+            return ny * (y0 + v0[:, 1] * (tau - s0) - contact - off)
+
+        def hprime(tau):
+            _, vw = _wall_y(t0 + tau, p)
+            return ny * (v0[:, 1] - vw)
+
+        # initial guess: the first root of the quadratic (Taylor) expansion of h about s0,
+        # then safeguarded Newton on the bracket [lo, hi] with h(lo) >= 0 > h(hi) (unrolled)
+        off0, vw0 = _wall_y(t0 + s0, p)
+        h0 = ny * (y0 - contact - off0)
+        h1 = ny * (v0[:, 1] - vw0)
+        h2 = ny * 0.5 * p["omega"] ** 2 * off0  # -(1/2) d^2 y_wall / dt^2 = +(1/2) omega^2 off
+        disc = jnp.maximum(h1 * h1 - 4.0 * h2 * h0, 0.0)
+        # the root of h0 + h1 u + h2 u^2 that continues from u = 0 (stable form)
+        den = -h1 + jnp.sqrt(disc)
+        u = jnp.where(den > 0.0, 2.0 * h0 / jnp.where(den > 0.0, den, 1.0), 0.0)
+        lo, hi = s0, jnp.full_like(s0, dt)
+        tau = jnp.clip(s0 + u, lo, hi)
+        for _ in range(cfg["root_iterations"]):
+            ht = h(tau)
+            inside = ht < 0.0
+            lo, hi = jnp.where(inside, lo, tau), jnp.where(inside, tau, hi)
+            dh = hprime(tau)
+            newton = tau - ht / jnp.where(dh != 0.0, dh, 1.0)
+            ok = (dh != 0.0) & (newton >= lo) & (newton <= hi)
+            tau = jnp.where(ok, newton, 0.5 * (lo + hi))
+        # never end inside the wall by more than a rounding-level 1e-14 m
+        a = jnp.where(h(tau) >= -1e-14, tau, lo)
+        _, vw = _wall_y(t0 + a, p)
+        normal = jnp.stack([jnp.zeros_like(ny), ny], axis=-1)
+        wall_v = jnp.stack([jnp.zeros_like(vw), vw], axis=-1)
+        v1, w1 = wall_collide(v0, w0, wall_v, normal, q=p["q"], radius=p["radius"], **wall_kw)
+        de = jnp.where(valid, _kinetic(v1, w1, p) - _kinetic(v0, w0, p), 0.0)
+        new = {
+            "x": s["x"].at[idx].set(x0 + v0[:, 0] * (a - s0), mode="drop"),
+            "y": s["y"].at[idx].set(y0 + v0[:, 1] * (a - s0), mode="drop"),
+            "s": s["s"].at[idx].set(a, mode="drop"),
+            "v": s["v"].at[idx].set(v1, mode="drop"),
+            "w": s["w"].at[idx].set(w1, mode="drop"),
+        }
+        return new, penetrating(new), k + 1, e_in + jnp.sum(de), n_hit + jnp.sum(valid)
+
+    def cond(carry):
+        _, pen, k, _, _ = carry
+        return jnp.any(pen) & (k < rounds)
+
+    s = {"x": st["x"], "y": st["y"], "v": st["v"], "w": st["w"], "s": jnp.zeros(n)}
+    init = (s, penetrating(s), 0, jnp.zeros(()), jnp.zeros((), jnp.int64))
+    s, pen, _, e_in, n_hit = jax.lax.while_loop(cond, body, init)
+    # what is still penetrating after max_rounds rides on the wall
+    y_end = s["y"] + s["v"][:, 1] * (dt - s["s"])
+    _, vw_end = _wall_y(t0 + dt, p)
+    bottom = y_end < lo_c + off_end
+    y_fix = jnp.where(bottom, lo_c, hi_c) + off_end
+    vy = s["v"][:, 1]
+    vy_fix = jnp.where(pen, vw_end, vy)
+    e_clamp = jnp.sum(jnp.where(pen, 0.5 * p["mass"] * (vy_fix**2 - vy**2), 0.0))
+    s["y"] = jnp.where(pen, y_fix, y_end)
+    s["v"] = s["v"].at[:, 1].set(vy_fix)
+    return s, e_in + e_clamp, n_hit, jnp.sum(pen)
+
+
+def _lateral_walls(s, t0, p, cfg):
+    """Collisions with the fixed lateral walls ``x = a`` and ``x = d_h - a`` (cell frame)."""
+    dt = p["dt"]
+    lo_c, hi_c = p["radius"], p["width"] - p["radius"]
+    x_end = s["x"] + s["v"][:, 0] * (dt - s["s"])
+    left, right = x_end < lo_c, x_end > hi_c
+    hit = left | right
+    wall = jnp.where(left, lo_c, hi_c)
+    vx = s["v"][:, 0]
+    safe_vx = jnp.where(hit, vx, 1.0)
+    tau = jnp.clip(s["s"] + (wall - s["x"]) / safe_vx, 0.0, dt)  # contact time in the step
+    _, vw = _wall_y(t0 + tau, p)
+    normal = jnp.stack([jnp.where(left, 1.0, -1.0), jnp.zeros_like(vx)], axis=-1)
+    wall_v = jnp.stack([jnp.zeros_like(vw), vw], axis=-1)
+    v1, w1 = wall_collide(
+        s["v"],
+        s["w"],
+        wall_v,
+        normal,
+        q=p["q"],
+        radius=p["radius"],
+        **_wall_kw(p, cfg["wall_rule"]),
+    )
+    v1 = jnp.where(hit[:, None], v1, s["v"])
+    w1 = jnp.where(hit, w1, s["w"])
+    de = jnp.sum(jnp.where(hit, _kinetic(v1, w1, p) - _kinetic(s["v"], s["w"], p), 0.0))
+    x = jnp.where(hit, wall + v1[:, 0] * (dt - tau), x_end)
+    # a rough lateral wall changes v_y after the contact: move y on with the new velocity
+    y = s["y"] + jnp.where(hit, (v1[:, 1] - s["v"][:, 1]) * (dt - tau), 0.0)
+    return x, y, v1, w1, de, jnp.sum(hit)
+
+
+def _pair_collisions(x, y_rel, v, w, key, p, cfg):
+    """DSMC collisions by random pairing inside cells of size <= sigma/2 (module docstring).
+
+    Returns the new velocities, the displacements of the collided particles (collisional
+    transfer, see below) and the tallies.
+    """
+    n = x.shape[0]
+    nx, ny = cfg["nx"], cfg["ny"]
+    ib, rb = cfg["index_bits"], 20
+    a = p["radius"]
+    dx = (p["width"] - 2.0 * a) / nx
+    dy = (p["height"] - 2.0 * a) / ny
+    area = dx * dy
+    ix = jnp.clip(jnp.floor((x - a) / dx), 0, nx - 1).astype(jnp.int64)
+    iy = jnp.clip(jnp.floor((y_rel - a) / dy), 0, ny - 1).astype(jnp.int64)
+    cell = iy * nx + ix
+    bits = jax.random.bits(key, (2, n), jnp.uint32)
+    # one int64 sort: cell, then a random 20-bit tie-breaker, then the particle index
+    shuffle = (bits[0] >> (32 - rb)).astype(jnp.int64)
+    packed = jnp.sort((cell << (rb + ib)) | (shuffle << ib) | jnp.arange(n, dtype=jnp.int64))
+    order = (packed & ((1 << ib) - 1)).astype(jnp.int32)
+    cs = packed >> (rb + ib)
+    counts = jnp.bincount(cell, length=nx * ny)
+    start = jnp.cumsum(counts) - counts
+    rank = jnp.arange(n) - start[cs]
+    m_cell = counts[cs]
+    first = (rank % 2 == 0) & (rank + 1 < m_cell)
+    i = order
+    j = jnp.roll(order, -1)
+    g = v[i] - v[j]
+    g_abs = jnp.sqrt(jnp.sum(g * g, axis=-1))
+    mf = m_cell.astype(v.dtype)
+    # the local area fraction of g2: the 3x3 block of cells around the cell (1.5 sigma wide)
+    # -- a single cell holds too few simulation particles for an unbiased g2(phi)
+    grid = counts.reshape(ny, nx).astype(v.dtype)
+    block = jnp.pad(grid, 1)
+    block = sum(block[di : di + ny, dj : dj + nx] for di in range(3) for dj in range(3))
+    inside = jnp.pad(jnp.ones((ny, nx)), 1)
+    n_cells = sum(inside[di : di + ny, dj : dj + nx] for di in range(3) for dj in range(3))
+    phi_block = (block / n_cells).reshape(-1) * p["weight"] * math.pi * a * a / area
+    phi = jnp.minimum(phi_block[cs], p["phi_cap"])
+    pairs = jnp.maximum(jnp.floor(mf / 2.0), 1.0)
+    prob = mf * (mf - 1.0) / (2.0 * pairs) * p["weight"] * henderson_g2(phi)
+    prob = prob * 2.0 * a * g_abs * p["dt"] / area
+    u = bits[1].astype(v.dtype) * 2.0**-32
+    accept = first & (u < prob)
+    # given acceptance, u / prob is uniform on [0, 1): reuse it for the impact parameter
+    u_normal = jnp.clip(u / jnp.where(accept, prob, 1.0), 0.0, 1.0)
+    normal, _ = _sample_normals(g, u_normal[:, None], 2)
+    vi, vj, wi, wj = collide(
+        v[i],
+        v[j],
+        w[i],
+        w[j],
+        normal,
+        e=p["e"],
+        beta0=p["beta0"],
+        mu=p["mu"],
+        q=p["q"],
+        radius=a,
+        rule=cfg["rule"],
+    )
+    de = (
+        _kinetic(vi, wi, p)
+        + _kinetic(vj, wj, p)
+        - _kinetic(v[i], w[i], p)
+        - _kinetic(v[j], w[j], p)
+    )
+    ii = jnp.where(accept, i, n)
+    jj = jnp.where(accept, j, n)
+    v = v.at[ii].set(vi, mode="drop").at[jj].set(vj, mode="drop")
+    w = w.at[ii].set(wi, mode="drop").at[jj].set(wj, mode="drop")
+    # collisional transfer (consistent Boltzmann algorithm): particle 1 of the pair moves by
+    # +delta n, particle 2 by -delta n, delta = sigma (1 + e) / (2 e), so that the momentum
+    # carried, delta n (p1' - p2'), equals the contact virial sigma n dp1 on average
+    shift = p["transfer"] * normal
+    disp = jnp.zeros((n, 2)).at[ii].set(shift, mode="drop").at[jj].set(-shift, mode="drop")
+    overflow = jnp.sum(first & (prob > 1.0))
+    return v, w, disp, jnp.sum(jnp.where(accept, de, 0.0)), jnp.sum(accept), overflow
+
+
+def _keep_inside(x, y_rel, p):
+    """Mirror positions pushed beyond the walls by the collisional transfer back inside."""
+    a = p["radius"]
+
+    def fold(z, hi):
+        z = jnp.where(z < a, 2.0 * a - z, z)
+        z = jnp.where(z > hi, 2.0 * hi - z, z)
+        return jnp.clip(z, a, hi)
+
+    return fold(x, p["width"] - a), fold(y_rel, p["height"] - a)
+
+
+def _sample(y_rel, v, w, p, cfg):
+    """Per-step sums: y-bin profiles, cold-zone moments, cold-zone histograms, hot count."""
+    nb, nh = cfg["n_bins"], cfg["n_hist"]
+    height = p["height"]
+    vx, vy = v[:, 0], v[:, 1]
+    ones = jnp.ones_like(vx)
+    fields = jnp.stack([ones, vx * vx, vy * vy, w * w, jnp.abs(vy), vx, vy], axis=-1)
+    b = jnp.clip(jnp.floor(y_rel / height * nb), 0, nb - 1).astype(jnp.int32)
+    bins = jax.ops.segment_sum(fields, b, num_segments=nb)
+    hh = p["hot_layer"]
+    cold = (y_rel >= hh) & (y_rel <= height - hh)
+    coldf = jnp.where(cold[:, None], fields[:, :N_COLD_FIELDS], 0.0).sum(axis=0)
+    hot = jnp.sum(~cold).astype(v.dtype)
+
+    def hist(u, umax):
+        k = jnp.floor((u / umax + 1.0) * 0.5 * nh)
+        inside = cold & (k >= 0) & (k < nh)
+        k = jnp.where(inside, k, nh).astype(jnp.int32)  # bin nh: outside (or not cold)
+        return jax.ops.segment_sum(ones, k, num_segments=nh + 1)[:nh]
+
+    hists = jnp.stack([hist(vx, p["v_range"]), hist(vy, p["v_range"]), hist(w, p["w_range"])])
+    return bins, coldf, hists, hot
+
+
+def _step(carry, _, p, cfg):
+    st, acc = carry
+    t0 = st["step"] * p["dt"]
+    s, e_wall, n_wall, n_clamp = _horizontal_walls(st, t0, p, cfg)
+    x, y, v, w, e_lat, n_lat = _lateral_walls(s, t0, p, cfg)
+    off, _ = _wall_y(t0 + p["dt"], p)
+    y_rel = y - off
+    key, sub = jax.random.split(st["key"])
+    v, w, disp, e_pp, n_pp, n_over = _pair_collisions(x, y_rel, v, w, sub, p, cfg)
+    x, y_rel = _keep_inside(x + disp[:, 0], y_rel + disp[:, 1], p)
+    y = y_rel + off
+    bins, coldf, hists, hot = _sample(y_rel, v, w, p, cfg)
+    st = {"x": x, "y": y, "v": v, "w": w, "key": key, "step": st["step"] + 1}
+    acc = {
+        "bins": acc["bins"] + bins,
+        "cold": acc["cold"] + coldf,
+        "hist": acc["hist"] + hists,
+        "hot": acc["hot"] + hot,
+        "energy": acc["energy"] + jnp.stack([e_wall, e_lat, e_pp]),
+        "counts": acc["counts"] + jnp.stack([n_wall, n_lat, n_pp, n_clamp, n_over]),
+    }
+    return (st, acc), None
+
+
+def zero_tallies(cfg):
+    """The per-chunk accumulators, all zero."""
+    return {
+        "bins": jnp.zeros((cfg["n_bins"], N_BIN_FIELDS)),
+        "cold": jnp.zeros(N_COLD_FIELDS),
+        "hist": jnp.zeros((3, cfg["n_hist"])),
+        "hot": jnp.zeros(()),
+        "energy": jnp.zeros(N_ENERGY),
+        "counts": jnp.zeros(5, jnp.int64),
+    }
+
+
+@functools.lru_cache(maxsize=16)
+def chunk_function(cfg_items):
+    """Jitted ``(state, params) -> (state, tallies)`` for ``n_steps`` steps (cached per cfg)."""
+    cfg = dict(cfg_items)
+
+    @jax.jit
+    def chunk(state, p):
+        step = functools.partial(_step, p=p, cfg=cfg)
+        (state, acc), _ = jax.lax.scan(step, (state, zero_tallies(cfg)), None, cfg["n_steps"])
+        e_end = jnp.sum(_kinetic(state["v"], state["w"], p))
+        acc["e_kin"] = e_end
+        return state, acc
+
+    return chunk
