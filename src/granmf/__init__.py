@@ -25,7 +25,42 @@ from .params import CLOSE_PACKING, PAPER_MATERIAL, Material, ParameterError
 __version__ = "0.1.0"
 
 # public name -> submodule that defines it, imported on first access
-_LAZY = {}
+_LAZY = {
+    "DSMCResult": "dsmc.homogeneous",
+    "GasState": "dsmc.homogeneous",
+    "HomogeneousGas": "dsmc.homogeneous",
+    "balance_ratio": "dsmc.homogeneous",
+    "enskog_collision_frequency": "dsmc.homogeneous",
+    "run_homogeneous": "dsmc.homogeneous",
+    "VibratedCellResult": "dsmc.cell",
+    "run_vibrated_cell": "dsmc.cell",
+    "wall_collision": "dsmc.cell",
+    "Cell": "experiment",
+    "TABLE1": "experiment",
+    "Table1Run": "experiment",
+    "paper_cell": "experiment",
+    "cold_zone_temperature": "fluxbalance",
+    "effective_restitution": "fluxbalance",
+    "fit_flux_balance": "fluxbalance",
+    "MODELS": "models",
+    "PAPER_PARAMETERS": "models",
+    "PUBLISHED_TABLE2": "models",
+    "Coefficients": "models",
+    "coefficient_kernel": "models",
+    "coefficients": "models",
+    "collision_prefactor": "models",
+    "cooling_ratio": "models",
+    "mean_tangential_restitution": "models",
+    "pair_correlation": "models",
+    "steady_state_ratio": "models",
+    "MeanFieldParams": "meanfield",
+    "MeanFieldSolution": "meanfield",
+    "SteadyState": "meanfield",
+    "SweepResult": "meanfield",
+    "solve_temperatures": "meanfield",
+    "steady_state": "meanfield",
+    "sweep": "meanfield",
+}
 
 __all__ = [
     "CLOSE_PACKING",

@@ -22,6 +22,8 @@ COMMANDS = {
     "table2": ("_table2", "T_tr/T_rot of models A-E against the paper's Table 2"),
     "fluxbalance": ("_fluxbalance", "cold-zone temperature T_y(A omega) of the flux balance"),
     "table1": ("_table1", "vibrated-cell DSMC of Table 1's runs and the flux-balance check"),
+    "dsmc": ("_dsmc", "DSMC of the homogeneous rough gas: steady T_tr/T_rot, rates, a2"),
+    "ode": ("_ode", "integrate Eq. (1): T_tr(t), T_rot(t) of a driven or cooling gas"),
 }
 
 

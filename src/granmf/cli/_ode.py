@@ -1,0 +1,183 @@
+"""``granmf ode``: integrate Eq. (1) (T_tr, T_rot of a homogeneous gas) for one model.
+
+Driven (white-noise input ``H`` on the translational temperature, the default) or free
+cooling (``--cooling``); SI units, temperatures in J per degree of freedom.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import sys
+
+from ..experiment import Cell
+from ..params import PAPER_MATERIAL, Material, ParameterError
+
+#: Default drive (J/s): with the paper's disks the steady T_tr ~ 1.6e-5 J, i.e. an rms
+#: speed ~0.26 m/s, the order of the experiments' (Table 1: A omega = 0.2-0.56 m/s).
+DEFAULT_DRIVE = 2e-4
+#: The paper's denser cell (granmf.meanfield.PAPER_PHI; kept here so --help needs no JAX).
+DEFAULT_PHI = 0.166
+
+EPILOG = """\
+defaults: the paper's brass disks (r = 0.64, beta0 = 0.7, mu = 0.14, q = 1/2, a = 3 mm,
+m = 4.6e-4 kg) at phi = 0.166.  Initial state: T_tr = 1e-7 J, T_rot = 0 when driven;
+T_tr = 2e-5 J (v_rms ~ 0.3 m/s), T_rot = 0 when cooling.  --t1 defaults to 200 collision times
+at the steady level (driven) or 1e4 at the initial temperature (cooling).  Equations and
+reduced form: docs/meanfield.md."""
+
+
+def add_parser(p: argparse.ArgumentParser) -> None:
+    p.epilog = EPILOG
+    p.formatter_class = argparse.RawDescriptionHelpFormatter
+    p.add_argument("--model", default="E", help="A, B, C, D or E (Herbst et al.)")
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument("--drive", type=float, default=None, help=f"H in J/s ({DEFAULT_DRIVE:g})")
+    mode.add_argument("--cooling", action="store_true", help="free cooling (H = 0)")
+    m = PAPER_MATERIAL
+    p.add_argument("--e", type=float, default=m.e, help="normal restitution (the paper's r)")
+    p.add_argument("--beta0", type=float, default=m.beta0, help="tangential restitution")
+    p.add_argument("--mu", type=float, default=m.mu, help="Coulomb friction (inf: no slip)")
+    p.add_argument("--q", type=float, default=m.q, help="moment of inertia I = q m a^2")
+    p.add_argument("--phi", type=float, default=DEFAULT_PHI, help="area/volume fraction")
+    p.add_argument("--radius", type=float, default=Cell.diameter / 2, help="radius a (m)")
+    p.add_argument("--mass", type=float, default=Cell.mass, help="particle mass m (kg)")
+    p.add_argument("--dim", type=int, default=2, help="2 (disks) or 3 (spheres)")
+    p.add_argument(
+        "--T0",
+        type=float,
+        nargs=2,
+        metavar=("T_TR", "T_ROT"),
+        default=None,
+        help="initial temperatures (J)",
+    )
+    p.add_argument("--t1", type=float, default=None, help="final time (s)")
+    p.add_argument("--points", type=int, default=61, help="output times (log-spaced, and 0)")
+    p.add_argument("--rtol", type=float, default=1e-8, help="relative tolerance")
+    p.add_argument("--format", choices=("text", "json", "csv"), default="text")
+    p.add_argument("--plot", metavar="PNG", default=None, help="write T_tr(t), T_rot(t) here")
+
+
+def compute(args) -> dict:
+    """The JSON-able result of ``granmf ode`` for parsed ``args``."""
+    from ..meanfield import MeanFieldParams, solve_temperatures, steady_state
+
+    params = MeanFieldParams(
+        Material(args.e, args.beta0, args.mu, args.q), args.phi, args.radius, args.mass, args.dim
+    )
+    drive = 0.0 if args.cooling else (DEFAULT_DRIVE if args.drive is None else args.drive)
+    if not args.cooling and drive <= 0.0:
+        raise ParameterError("--drive", drive, "(0, inf) J/s (use --cooling for H = 0)")
+    G = float(params.collision_prefactor())
+    if args.T0 is None:
+        T0 = (2e-5, 0.0) if args.cooling else (1e-7, 0.0)
+    else:
+        T0 = tuple(args.T0)
+    if args.t1 is None:
+        T_ref = T0[0] if args.cooling else (drive / G) ** (2.0 / 3.0)
+        t1 = (1e4 if args.cooling else 200.0) / (G * math.sqrt(T_ref))
+    else:
+        t1 = args.t1
+    sol = solve_temperatures(
+        args.model,
+        params,
+        T0,
+        t1=t1,
+        drive=drive,
+        saveat=args.points,
+        rtol=args.rtol,
+        atol=1e-2 * args.rtol,
+    )
+    result = {
+        "model": args.model,
+        "dim": args.dim,
+        "parameters": {
+            "e": args.e,
+            "beta0": args.beta0,
+            "mu": args.mu,
+            "q": args.q,
+            "phi": args.phi,
+            "radius": args.radius,
+            "mass": args.mass,
+        },
+        "drive": drive,
+        "units": {"t": "s", "T_tr": "J", "T_rot": "J", "drive": "J/s"},
+        "t": [float(v) for v in sol.t],
+        "T_tr": [float(v) for v in sol.T_tr],
+        "T_rot": [float(v) for v in sol.T_rot],
+        "final_ratio": _finite(float(sol.final_ratio)),
+        "num_steps": int(sol.num_steps),
+    }
+    if drive > 0:
+        try:
+            ss = steady_state(args.model, params, drive=drive)
+        except ParameterError:  # non-dissipative: heats without bound, the trajectory stands
+            result["steady_state"] = None
+        else:
+            result["steady_state"] = {
+                "T_tr": float(ss.T_tr),
+                "T_rot": float(ss.T_rot),
+                "ratio": _finite(float(ss.ratio)),
+            }
+    return result
+
+
+def _finite(x):
+    return x if math.isfinite(x) else None
+
+
+def _text(result) -> str:
+    p = result["parameters"]
+    mode = f"drive H = {result['drive']:g} J/s" if result["drive"] > 0 else "free cooling"
+    lines = [
+        f"Eq. (1), model {result['model']}, {result['dim']}D, {mode}; "
+        + " ".join(f"{k}={v:g}" for k, v in p.items()),
+        f"{'t (s)':>14}{'T_tr (J)':>16}{'T_rot (J)':>16}{'T_tr/T_rot':>12}",
+    ]
+    for t, a, b in zip(result["t"], result["T_tr"], result["T_rot"], strict=True):
+        ratio = f"{a / b:12.5g}" if b > 0 else f"{'inf':>12}"
+        lines.append(f"{t:14.6g}{a:16.8g}{b:16.8g}{ratio}")
+    final = result["final_ratio"]
+    lines.append(f"final T_tr/T_rot = {'inf' if final is None else f'{final:.6g}'}")
+    if "steady_state" in result and result["steady_state"] is None:
+        lines.append("no steady state: the material does not dissipate energy")
+    elif "steady_state" in result:
+        ss = result["steady_state"]
+        ratio = "inf" if ss["ratio"] is None else f"{ss['ratio']:.6g}"
+        lines.append(
+            f"steady state: T_tr = {ss['T_tr']:.8g} J, T_rot = {ss['T_rot']:.8g} J, "
+            f"T_tr/T_rot = {ratio}"
+        )
+    return "\n".join(lines)
+
+
+def run(args) -> int:
+    if args.points < 2:
+        raise ParameterError("--points", args.points, "integers >= 2")
+    result = compute(args)
+    if args.format == "json":
+        json.dump(result, sys.stdout, indent=1)
+        sys.stdout.write("\n")
+    elif args.format == "csv":
+        w = csv.writer(sys.stdout, lineterminator="\n")
+        w.writerow(["t_s", "T_tr_J", "T_rot_J"])
+        w.writerows(zip(result["t"], result["T_tr"], result["T_rot"], strict=True))
+    else:
+        print(_text(result))
+    if args.plot:
+        from ..plotting import plot_temperatures, save_figure
+
+        ss = result.get("steady_state")
+        ax = plot_temperatures(
+            result["t"],
+            result["T_tr"],
+            result["T_rot"],
+            label=f"model {result['model']}",
+            steady=None if ss is None else (ss["T_tr"], ss["T_rot"]),
+        )
+        mode = "free cooling" if result["drive"] == 0 else f"H = {result['drive']:g} J/s"
+        ax.set_title(f"Eq. (1), model {result['model']}, {mode}", fontsize=10)
+        save_figure(ax.figure, args.plot)
+    return 0
