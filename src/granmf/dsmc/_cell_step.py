@@ -35,6 +35,7 @@ import math
 
 from .._jax import jax, jnp
 from ..collision import collide
+from ..models import pair_correlation
 from .homogeneous import _sample_normals  # the hard-disk normal density |g.n| (issue 5)
 
 #: quantities summed per y bin: count, vx^2, vy^2, w^2, |vy|, vx, vy
@@ -43,11 +44,6 @@ N_BIN_FIELDS = 7
 N_COLD_FIELDS = 4
 #: energy tallies: walls top/bottom, lateral walls, pair collisions (J per simulation particle)
 N_ENERGY = 3
-
-
-def henderson_g2(phi):
-    """Henderson's 2D pair correlation at contact ``(1 - 7 phi/16)/(1 - phi)^2``."""
-    return (1.0 - 7.0 * phi / 16.0) / (1.0 - phi) ** 2
 
 
 def wall_collide(v, w, wall_velocity, normal, *, e, beta0, mu, q, radius, rule):
@@ -238,7 +234,7 @@ def _pair_collisions(x, y_rel, v, w, key, p, cfg):
     phi_block = (block / n_cells).reshape(-1) * p["weight"] * math.pi * a * a / area
     phi = jnp.minimum(phi_block[cs], p["phi_cap"])
     pairs = jnp.maximum(jnp.floor(mf / 2.0), 1.0)
-    prob = mf * (mf - 1.0) / (2.0 * pairs) * p["weight"] * henderson_g2(phi)
+    prob = mf * (mf - 1.0) / (2.0 * pairs) * p["weight"] * pair_correlation(phi, dim=2)
     prob = prob * 2.0 * a * g_abs * p["dt"] / area
     u = bits[1].astype(v.dtype) * 2.0**-32
     accept = first & (u < prob)

@@ -47,13 +47,13 @@ import contextlib
 import json
 import os
 import signal
-import tempfile
 import threading
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from .._atomic import atomic_path
 from .._progress import progress_bar
 from ..params import ParameterError
 
@@ -133,20 +133,11 @@ def save_checkpoint(path, state, outputs, completed: int, meta=None) -> str:
     arrays.update({f"out_{name}": np.asarray(x) for name, x in (outputs or {}).items()})
     header = {"format": _FORMAT, "completed": int(completed), "meta": meta}
     arrays["header"] = np.array(json.dumps(header, sort_keys=True))
-    directory = os.path.dirname(os.path.abspath(path))
-    os.makedirs(directory, exist_ok=True)
-    with _deferred_interrupt():
-        fd, tmp = tempfile.mkstemp(dir=directory, prefix=".ckpt-", suffix=".npz")
-        try:
-            with os.fdopen(fd, "wb") as f:
-                np.savez(f, **arrays)
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.remove(tmp)
-            raise
+    with _deferred_interrupt(), atomic_path(path, prefix=".ckpt-", suffix=".npz") as tmp:
+        with open(tmp, "wb") as f:
+            np.savez(f, **arrays)
+            f.flush()
+            os.fsync(f.fileno())
     return path
 
 

@@ -50,6 +50,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..collision import RULES
+from ..models import pair_correlation
 from ..params import ParameterError, check_range
 
 __all__ = [
@@ -449,7 +450,7 @@ def run(
     cell_size = min((cell.width - 2 * a) / nx, (cell.height - 2 * a) / ny)
     phi_d = min(0.5, phi_cap)
     nu_dense = (2 * math.sqrt(math.pi) * phi_d / (math.pi * a * a) * 2 * a
-                * (1 - 7 * phi_d / 16) / (1 - phi_d) ** 2 * 0.5 * a_omega)  # fmt: skip
+                * pair_correlation(phi_d, dim=2) * 0.5 * a_omega)  # fmt: skip
     dt_auto = min(period / 20, cell_size / (4 * a_omega), 0.1 / nu_dense)
     if dt_max is None:
         dt_max = dt_auto
