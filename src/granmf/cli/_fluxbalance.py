@@ -3,13 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import csv
-import json
-import sys
 
 from ..experiment import cell_for_area_fraction, table1_runs
 from ..fluxbalance import WALL_MODELS, default_n_hot, predict
 from ..params import ParameterError
+from ._output import emit
 
 EPILOG = """\
 defaults: both area fractions of the paper (0.166 and 0.083) at the A omega of its Table 1;
@@ -131,15 +129,13 @@ def run(args) -> int:
         "series": [p.parameters() for p in predictions],
     }
     points = _points(predictions)
-    if args.format == "json":
-        json.dump({"parameters": parameters, "points": points}, sys.stdout, indent=2)
-        print()
-    elif args.format == "csv":
-        writer = csv.DictWriter(sys.stdout, fieldnames=["phi", "A_omega", "T_y"])
-        writer.writeheader()
-        writer.writerows(points)
-    else:
-        _print_text(predictions)
+    emit(
+        args.format,
+        data={"parameters": parameters, "points": points},
+        text=lambda: _text(predictions),
+        header=["phi", "A_omega", "T_y"],
+        rows=[[pt["phi"], pt["A_omega"], pt["T_y"]] for pt in points],
+    )
     if args.plot:
         from ..plotting import plot_flux_balance, save_figure
 
@@ -149,25 +145,26 @@ def run(args) -> int:
     return 0
 
 
-def _print_text(predictions):
+def _text(predictions) -> str:
     p0 = predictions[0]
     cell = p0.cell
     used = "r_e (Eq. 14)" if p0.effective_restitution else "r"
-    print("Cold-zone temperature along the vibration, Eq. (13) (Grasselli et al., Fig. 11)")
-    print(
+    lines = [
+        "Cold-zone temperature along the vibration, Eq. (13) (Grasselli et al., Fig. 11)",
         f"cell {cell.height * 100:g} x {cell.width * 100:g} cm, sigma = {cell.diameter * 1e3:g} mm,"
         f" m = {cell.mass:g} kg, H_H = {cell.hot_layer * 1e3:g} mm,"
         f" alpha = {cell.wall_restitution:g}, {used} = {p0.restitution:.4g},"
-        f" {p0.wall_model} wall"
-    )
+        f" {p0.wall_model} wall",
+    ]
     for p in predictions:
         ratio = p.ratio_yx
         ratio_txt = f"{float(ratio):.4g}" if ratio.ndim == 0 else "per point"
         n_hot_txt = " (uniform-density default)" if p.n_hot == default_n_hot(p.cell) else ""
-        print(
+        lines.append(
             f"\nphi = {p.cell.area_fraction:.4f} (N = {p.cell.n_particles}),"
             f" N_H = {p.n_hot:.4g} per hot layer{n_hot_txt}, R_T = T_y/T_x = {ratio_txt}"
         )
-        print(f"  {'A_omega [m/s]':>14} {'T_y [J]':>12} {'T_x [J]':>12}")
+        lines.append(f"  {'A_omega [m/s]':>14} {'T_y [J]':>12} {'T_x [J]':>12}")
         for x, t_y, t_x in zip(p.a_omega, p.temperature_y, p.temperature_x, strict=True):
-            print(f"  {x:14.4g} {t_y:12.4e} {t_x:12.4e}")
+            lines.append(f"  {x:14.4g} {t_y:12.4e} {t_x:12.4e}")
+    return "\n".join(lines)

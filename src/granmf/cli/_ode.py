@@ -7,13 +7,11 @@ cooling (``--cooling``); SI units, temperatures in J per degree of freedom.
 from __future__ import annotations
 
 import argparse
-import csv
-import json
 import math
-import sys
 
 from ..experiment import Cell
 from ..params import PAPER_MATERIAL, Material, ParameterError
+from ._output import emit
 
 #: Default drive (J/s): with the paper's disks the steady T_tr ~ 1.6e-5 J, i.e. an rms
 #: speed ~0.26 m/s, the order of the experiments' (Table 1: A omega = 0.2-0.56 m/s).
@@ -157,15 +155,14 @@ def run(args) -> int:
     if args.points < 2:
         raise ParameterError("--points", args.points, "integers >= 2")
     result = compute(args)
-    if args.format == "json":
-        json.dump(result, sys.stdout, indent=1)
-        sys.stdout.write("\n")
-    elif args.format == "csv":
-        w = csv.writer(sys.stdout, lineterminator="\n")
-        w.writerow(["t_s", "T_tr_J", "T_rot_J"])
-        w.writerows(zip(result["t"], result["T_tr"], result["T_rot"], strict=True))
-    else:
-        print(_text(result))
+    emit(
+        args.format,
+        data=result,
+        text=lambda: _text(result),
+        header=["t_s", "T_tr_J", "T_rot_J"],
+        rows=zip(result["t"], result["T_tr"], result["T_rot"], strict=True),
+        indent=1,
+    )
     if args.plot:
         from ..plotting import plot_temperatures, save_figure
 

@@ -6,12 +6,10 @@ Uses the cached closed forms of :mod:`granmf._coefficients` (no sympy, no JAX).
 from __future__ import annotations
 
 import argparse
-import csv
-import json
 import math
-import sys
 
 from ..models import MODELS, PAPER_PARAMETERS, PUBLISHED_TABLE2, steady_state_ratio
+from ._output import emit
 
 EPILOG = """\
 defaults: the paper's measured brass disks (r = 0.64, beta0 = 0.7, mu = 0.14) and uniform
@@ -64,20 +62,16 @@ def _text(result) -> str:
 def run(args) -> int:
     params = {"e": args.e, "beta0": args.beta0, "mu": args.mu, "q": args.q, "dim": args.dim}
     result = table(params)
-    if args.format == "json":
-        json.dump(result, sys.stdout, indent=2)
-        sys.stdout.write("\n")
-    elif args.format == "csv":
-        writer = csv.writer(sys.stdout, lineterminator="\n")
-        writer.writerow(["model", "computed", "published", "relative_deviation"])
-        for name, row in result["models"].items():
-            writer.writerow(
-                [name, repr(row["computed"])]
-                + [
-                    "" if row[k] is None else repr(row[k])
-                    for k in ("published", "relative_deviation")
-                ]
-            )
-    else:
-        print(_text(result))
+    rows = [
+        [name, repr(row["computed"])]
+        + ["" if row[k] is None else repr(row[k]) for k in ("published", "relative_deviation")]
+        for name, row in result["models"].items()
+    ]
+    emit(
+        args.format,
+        data=result,
+        text=lambda: _text(result),
+        header=["model", "computed", "published", "relative_deviation"],
+        rows=rows,
+    )
     return 0
