@@ -6,7 +6,8 @@ disjoint pairs per step, normals from the collision kernel, acceptance ``|g| / g
 white-noise thermostat, :func:`granmf.collide` on numpy arrays) in the same run, for
 N = 1e4, 1e5, 1e6 driven disks with Walton's rule (the paper's material), and prints both
 and their ratio.  One core: XLA's intra-op threads are switched off and the process is
-pinned to one CPU.
+pinned to one CPU.  Each sampler is timed ``--repeat`` times (default 3) and the best run is
+kept, the same treatment for both (the machine may be shared).
 
     python benchmarks/dsmc_throughput.py            # N = 1e4, 1e5, 1e6
     python benchmarks/dsmc_throughput.py --quick    # N = 1e4, 1e5
@@ -66,33 +67,39 @@ def numpy_sampler(gas: HomogeneousGas, n: int, steps: int, seed: int = 0):
     return accepted
 
 
-def time_granmf(gas, n, steps):
+def time_granmf(gas, n, steps, repeat):
     run_homogeneous(gas, n, steps, key=1, chunk=steps)  # compile (same shapes: cached below)
-    t0 = time.perf_counter()
-    res = run_homogeneous(gas, n, steps, key=2, chunk=steps)
-    elapsed = time.perf_counter() - t0
-    return int(res.collisions.sum()) / elapsed, res.acceptance()
+    best = 0.0
+    for r in range(repeat):
+        t0 = time.perf_counter()
+        res = run_homogeneous(gas, n, steps, key=2 + r, chunk=steps)
+        best = max(best, int(res.collisions.sum()) / (time.perf_counter() - t0))
+    return best, res.acceptance()
 
 
-def time_numpy(gas, n, steps):
-    t0 = time.perf_counter()
-    accepted = numpy_sampler(gas, n, steps)
-    return accepted / (time.perf_counter() - t0)
+def time_numpy(gas, n, steps, repeat):
+    best = 0.0
+    for r in range(repeat):
+        t0 = time.perf_counter()
+        accepted = numpy_sampler(gas, n, steps, seed=r)
+        best = max(best, accepted / (time.perf_counter() - t0))
+    return best
 
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="N = 1e4 and 1e5 only")
+    parser.add_argument("--repeat", type=int, default=3, help="timed runs per sampler (best)")
     args = parser.parse_args(argv)
     gas = HomogeneousGas(PAPER_MATERIAL, rule="walton", drive=H)
-    sizes = [(10_000, 600, 60), (100_000, 120, 12), (1_000_000, 16, 3)]
+    sizes = [(10_000, 2000, 60), (100_000, 400, 12), (1_000_000, 40, 3)]
     if args.quick:
         sizes = sizes[:2]
     print("accepted collisions per second, one core, float64, driven Walton disks")
     print(f"{'N':>9} {'granmf (JAX)':>14} {'numpy':>12} {'ratio':>7} {'acceptance':>11}")
     for n, steps_jax, steps_np in sizes:
-        jax_rate, acc = time_granmf(gas, n, steps_jax)
-        np_rate = time_numpy(gas, n, steps_np)
+        jax_rate, acc = time_granmf(gas, n, steps_jax, args.repeat)
+        np_rate = time_numpy(gas, n, steps_np, args.repeat)
         print(f"{n:>9} {jax_rate:>14.3g} {np_rate:>12.3g} {jax_rate / np_rate:>7.1f} {acc:>11.3f}")
 
 

@@ -66,13 +66,6 @@ def _cross_n(w, n, xp):
     return xp.cross(w, n)
 
 
-def _n_cross(n, v, xp):
-    """``n x v``: the z component (shape ``(...)``) in 2D, a 3-vector in 3D."""
-    if n.shape[-1] == 2:
-        return n[..., 0] * v[..., 1] - n[..., 1] * v[..., 0]
-    return xp.cross(n, v)
-
-
 def _dot(a, b, xp):
     return xp.sum(a * b, axis=-1)
 
@@ -134,21 +127,71 @@ def collide(v1, v2, w1, w2, n, *, e, beta0, mu=math.inf, q=0.5, radius, rule="wa
     if rule not in RULES:
         raise ParameterError("rule", rule, "{" + ", ".join(RULES) + "}")
     xp = _xp(v1, v2, w1, w2, n, e, beta0, mu, q, radius)
-    g = v1 - v2
-    gn, _ = normal_tangential(g, n)
-    gc = contact_velocity(v1, v2, w1, w2, n, radius=radius)
-    _, gct = normal_tangential(gc, n)
+    dim = n.shape[-1]
+
+    def split(a):
+        return tuple(a[..., k] for k in range(dim))
+
+    def spin(w):
+        return (w,) if dim == 2 else split(w)
+
+    v1n, v2n, w1n, w2n = _collide_components(
+        split(v1), split(v2), spin(w1), spin(w2), split(n),
+        e=e, beta0=beta0, mu=mu, q=q, radius=radius, rule=rule, xp=xp,
+    )  # fmt: skip
+    if dim == 2:
+        return xp.stack(v1n, axis=-1), xp.stack(v2n, axis=-1), w1n[0], w2n[0]
+    return tuple(xp.stack(c, axis=-1) for c in (v1n, v2n, w1n, w2n))
+
+
+def _cross_c(a, b):
+    """Cross product of component tuples: 2D ``w x n`` (``a = (w_z,)``) or ``n x v`` (z
+    component, as a 1-tuple); 3D the usual 3-vector."""
+    if len(b) == 2:
+        if len(a) == 1:
+            return (-a[0] * b[1], a[0] * b[0])
+        return (a[0] * b[1] - a[1] * b[0],)
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _dot_c(a, b):
+    out = a[0] * b[0]
+    for x, y in zip(a[1:], b[1:], strict=True):
+        out = out + x * y
+    return out
+
+
+def _collide_components(v1, v2, w1, w2, n, *, e, beta0, mu, q, radius, rule, xp=np):
+    """:func:`collide` on tuples of components (structure of arrays): the one implementation.
+
+    ``v1``, ``v2``, ``n``: ``d``-tuples of arrays (m/s; unit normal); ``w1``, ``w2``: the
+    angular velocities (rad/s) as a 1-tuple ``(w_z,)`` in 2D or a 3-tuple in 3D.  All
+    arithmetic is elementwise, which lets XLA fuse a whole collision into one vectorised loop.
+    ``xp`` is ``numpy`` or ``jax.numpy``; ``rule`` is not validated here.  Returns the tuples
+    ``(v1', v2', w1', w2')``.
+    """
+    g = tuple(a - b for a, b in zip(v1, v2, strict=True))
+    gn = _dot_c(g, n)
+    spin = tuple(a + b for a, b in zip(w1, w2, strict=True))
+    gc = tuple(a - radius * c for a, c in zip(g, _cross_c(spin, n), strict=True))
+    gcn = _dot_c(gc, n)
+    gct = tuple(c - gcn * m for c, m in zip(gc, n, strict=True))
     if rule == "constant":
         beta = beta0 + xp.zeros_like(gn)
     else:
-        gt_ref = gct if rule == "walton" else g - gn[..., None] * n
-        gt_abs = xp.sqrt(_dot(gt_ref, gt_ref, xp))
+        gt_ref = gct if rule == "walton" else tuple(a - gn * m for a, m in zip(g, n, strict=True))
+        gt_abs = xp.sqrt(_dot_c(gt_ref, gt_ref))
         beta = tangential_restitution(xp.abs(gn), gt_abs, e=e, beta0=beta0, mu=mu, q=q)
     eta = q * (1.0 + beta) / (2.0 * (1.0 + q))
-    dv1 = -0.5 * (1.0 + e) * gn[..., None] * n - eta[..., None] * gct
-    dw = _n_cross(n, gct, xp)
-    dw = (eta / (q * radius)) * dw if dw.ndim == eta.ndim else (eta / (q * radius))[..., None] * dw
-    return v1 + dv1, v2 - dv1, w1 + dw, w2 + dw
+    dv = tuple(-0.5 * (1.0 + e) * gn * m - eta * c for m, c in zip(n, gct, strict=True))
+    k = eta / (q * radius)
+    dw = tuple(k * c for c in _cross_c(n, gct))
+    return (
+        tuple(a + b for a, b in zip(v1, dv, strict=True)),
+        tuple(a - b for a, b in zip(v2, dv, strict=True)),
+        tuple(a + b for a, b in zip(w1, dw, strict=True)),
+        tuple(a + b for a, b in zip(w2, dw, strict=True)),
+    )
 
 
 def collision_energy_change(gn, gct, *, e, beta, q=0.5, mass=1.0):

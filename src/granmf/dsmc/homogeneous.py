@@ -27,15 +27,26 @@ Algorithm (Babovsky's disjoint pairing with a rigorous majorant; exact in expect
     ``lambda_ij``.  The acceptance rate is ``<|g|> / g_max`` (about 0.19 for ``N = 1e5``
     Maxwellian disks; see ``docs/dsmc.md`` for what bounds the throughput).
     The pairing is a random affine permutation ``k -> (a k + b) mod P`` (``P >= N`` prime,
-    cycle-walked into ``[0, N)``) of the stored order, and the state is kept in the permuted
-    order, so a step costs one gather and no sort; ``pairing="random"`` uses a full
-    ``jax.random.permutation`` instead (slow, for cross-checks).
+    cycle-walked into ``[0, N)``) of the stored order, the pairs are the positions
+    ``(k, k + N//2)`` and the state is kept in the permuted order, so a step costs one gather
+    and no sort; ``pairing="random"`` uses a full ``jax.random.permutation`` instead (slow,
+    for cross-checks).
+
+Implementation (speed; see ``docs/dsmc.md``)
+    Inside a jitted chunk the state is a tuple of component arrays (structure of arrays) and
+    the collision is :func:`granmf.collision._collide_components`, the component form that
+    :func:`granmf.collide` itself uses; only the accepted pairs are gathered and collided
+    (:func:`_collide_accepted`, exact).  The random numbers of a step come from one
+    threefry call (a 64-bit seed and the pairing) and a counter-based SplitMix64 stream
+    (:func:`_splitmix64`) evaluated inside the loops that use them; thermostat normals by
+    Box-Muller (:func:`_gaussians`).
 
 Thermostat
     After the collisions of a step each velocity component receives an independent Gaussian
-    kick of variance ``H dt / m`` (the mean kick removed and the rest rescaled by
-    ``sqrt(N/(N-1))``, so total momentum stays zero and ``d T_tr/dt = H`` exactly in the
-    mean): the ``H`` of Eq. (1), power ``(d/2) H`` per particle.  ``H = 0`` is free cooling.
+    kick of variance ``H dt / m`` (rescaled by ``sqrt(N/(N-1))``, then the mean velocity --
+    the mean kick, up to rounding -- removed, so total momentum stays zero and
+    ``d T_tr/dt = H`` exactly in the mean): the ``H`` of Eq. (1), power ``(d/2) H`` per
+    particle.  ``H = 0`` is free cooling.
 
 Temperatures follow the package conventions (per degree of freedom, joules): 2D
 ``T_tr = m <v_x^2 + v_y^2> / 2``, ``T_rot = I <w^2>``; 3D ``T_tr = m <|v|^2> / 3``,
@@ -57,7 +68,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from .._jax import jax, jnp
-from ..collision import RULES, collide
+from ..collision import RULES, _collide_components, _cross_c, _dot_c, collide
 from ..models import pair_correlation
 from ..params import Material, ParameterError, check_dim, check_packing, check_range
 from ._checkpoint import run_chunked
@@ -227,22 +238,37 @@ def _split(x, dim):
     return v, w
 
 
-def _join(v, w, dim):
-    return jnp.concatenate([v, w[..., None] if dim == 2 else w], axis=-1)
+def _columns(x):
+    """The state array ``(..., N, d + r)`` as a tuple of its ``d + r`` component arrays."""
+    return tuple(x[..., k] for k in range(x.shape[-1]))
 
 
 def _moments(x, gas):
     """``{T_tr, T_rot, v4 = <|v|^4>, w4 = <|w|^4>, vw = <|v|^2 |w|^2>}`` of a state (SI)."""
-    v, w = _split(x, gas.dim)
-    v2 = jnp.sum(v * v, axis=-1)
-    w2 = w * w if gas.dim == 2 else jnp.sum(w * w, axis=-1)
-    return {
-        "T_tr": gas.mass * jnp.mean(v2) / gas.dim,
-        "T_rot": gas.inertia * jnp.mean(w2) / (1 if gas.dim == 2 else 3),
-        "v4": jnp.mean(v2 * v2),
-        "w4": jnp.mean(w2 * w2),
-        "vw": jnp.mean(v2 * w2),
+    return _moments_c(_columns(x), gas)[0]
+
+
+def _moments_c(c, gas):
+    """:func:`_moments` of the component tuple ``c``, and ``max |v_i|^2``."""
+    v2 = _dot_c(c[: gas.dim], c[: gas.dim])
+    w2 = _dot_c(c[gas.dim :], c[gas.dim :])
+    # one pass over the state: a variadic reduction of the five sums and the maximum
+    zero = jnp.zeros((), v2.dtype)
+    *sums, v2max = jax.lax.reduce(
+        (v2, w2, v2 * v2, w2 * w2, v2 * w2, v2),
+        (zero,) * 5 + (jnp.asarray(-jnp.inf, v2.dtype),),
+        lambda a, b: (*(x + y for x, y in zip(a[:5], b[:5], strict=True)), jnp.maximum(a[5], b[5])),
+        (v2.ndim - 1,),
+    )
+    v2m, w2m, v4, w4, vw = (x / v2.shape[-1] for x in sums)
+    moments = {
+        "T_tr": gas.mass * v2m / gas.dim,
+        "T_rot": gas.inertia * w2m / (1 if gas.dim == 2 else 3),
+        "v4": v4,
+        "w4": w4,
+        "vw": vw,
     }
+    return moments, v2max
 
 
 def init(gas: HomogeneousGas, n: int, key, *, T_tr=None, T_rot=None) -> GasState:
@@ -304,42 +330,49 @@ def _sample_normals(g, u, dim, xp=jnp):
     (Lambert's cosine law).  ``u`` holds 1 (2D) or 2 (3D) uniforms per pair; ``xp`` is
     ``jax.numpy`` or ``numpy``.  Returns ``(n, |g|)``.
     """
-    gabs = xp.sqrt(xp.sum(g * g, axis=-1))
+    nrm, gabs = _normal_components(_columns(g), _columns(u[..., : dim - 1]), xp)
+    return xp.stack(nrm, axis=-1), gabs
+
+
+def _normal_components(g, u, xp):
+    """:func:`_sample_normals` on component tuples ``g`` (``d`` arrays) and ``u`` (``d - 1``)."""
+    gabs = xp.sqrt(_dot_c(g, g))
     pos = gabs > 0
-    safe = xp.where(pos, gabs, 1.0)
-    ex = xp.asarray([1.0] + [0.0] * (dim - 1))
-    ghat = xp.where(pos[..., None], g / safe[..., None], ex)
-    if dim == 2:
-        s = 2.0 * u[..., 0] - 1.0
+    inv = xp.where(pos, 1.0 / xp.where(pos, gabs, 1.0), 0.0)
+    ghat = tuple(a * inv for a in g)
+    ghat = (xp.where(pos, ghat[0], 1.0), *ghat[1:])  # g = 0: any unit vector
+    if len(g) == 2:
+        s = 2.0 * u[0] - 1.0
         c = xp.sqrt(xp.maximum(1.0 - s * s, 0.0))
-        perp = xp.stack([-ghat[..., 1], ghat[..., 0]], axis=-1)
-        return -c[..., None] * ghat + s[..., None] * perp, gabs
-    z = 2.0 * u[..., 0] - 1.0
-    ph = 2.0 * math.pi * u[..., 1]
+        return (-c * ghat[0] - s * ghat[1], -c * ghat[1] + s * ghat[0]), gabs
+    z = 2.0 * u[0] - 1.0
+    ph = 2.0 * math.pi * u[1]
     rho = xp.sqrt(xp.maximum(1.0 - z * z, 0.0))
-    s = xp.stack([rho * xp.cos(ph), rho * xp.sin(ph), z], axis=-1)
-    m = ghat + s
-    mn = xp.sqrt(xp.sum(m * m, axis=-1))
+    m = (ghat[0] + rho * xp.cos(ph), ghat[1] + rho * xp.sin(ph), ghat[2] + z)
+    mn = xp.sqrt(_dot_c(m, m))
     ok = mn > 1e-12
-    m = xp.where(ok[..., None], m / xp.where(ok, mn, 1.0)[..., None], ghat)
-    return -m, gabs
+    inv = xp.where(ok, 1.0 / xp.where(ok, mn, 1.0), 0.0)
+    return tuple(-xp.where(ok, a * inv, b) for a, b in zip(m, ghat, strict=True)), gabs
 
 
-def _pair_order(key, n, pairing):
-    """Index array of the new storage order; positions ``(2k, 2k+1)`` form the pairs.
+def _pair_order(key, words, n, pairing):
+    """Index array of the new storage order; positions ``(k, k + n//2)`` form the pairs.
 
-    ``"affine"``: ``y -> (a y + b) mod P`` with ``P >= n`` prime, ``a`` uniform in
-    ``[1, P)`` and ``b`` in ``[0, P)``, restricted to ``[0, n)`` by cycle walking (re-apply
-    until the image is ``< n``), a bijection of ``[0, n)``.  A prime modulus matters: modulo
-    an even ``n`` every multiplier is odd and the pairing would always match even with odd
-    positions, conserving the staggered spin sum (an O(1/N) artefact in free cooling).
+    ``"affine"``: ``y -> (a y + b) mod P`` with ``P >= n`` prime, ``a = 1 + words[0] mod
+    (P - 1)`` uniform in ``[1, P)`` and ``b = words[1] mod P`` in ``[0, P)`` (``words``: two
+    random uint64, modulo bias < P 2^-64), restricted to ``[0, n)`` by cycle walking
+    (re-apply until the image is ``< n``), a bijection of ``[0, n)``.  A prime modulus
+    matters: modulo an even ``n`` every multiplier is odd, so the partners of a pair
+    (previous positions ``y`` and ``y + a n/2 = y + n/2 mod n``) would be the same at every
+    step (with pairs ``(2k, 2k+1)``: always an even with an odd position, which conserves
+    the staggered spin sum -- observed in free cooling).  ``"random"``: a full permutation
+    from ``key``.
     """
     if pairing == "random":
-        return jax.random.permutation(key, n)
+        return jax.random.permutation(jax.random.fold_in(key, 1), n)
     p = _next_prime(n)
-    ka, kb = jax.random.split(key)
-    a = jax.random.randint(ka, (), 1, p, dtype=jnp.int64)
-    b = jax.random.randint(kb, (), 0, p, dtype=jnp.int64)
+    a = (1 + words[0] % jnp.uint64(p - 1)).astype(jnp.int64)
+    b = (words[1] % jnp.uint64(p)).astype(jnp.int64)
     y = (a * jnp.arange(n, dtype=jnp.int64) + b) % p
     if p == n:
         return y
@@ -348,66 +381,158 @@ def _pair_order(key, n, pairing):
     )
 
 
-def _uniform(key, shape):
-    """Uniforms in ``(0, 1)`` from one 32-bit word each: ``(k + 1/2) 2^-32`` (float64).
+#: SplitMix64 constants (Steele, Lea & Flood, OOPSLA 2014): the Weyl increment and the
+#: finaliser multipliers (Stafford's "Mix13").
+_GOLDEN, _MIX1, _MIX2 = 0x9E3779B97F4A7C15, 0xBF58476D1CE4E5B9, 0x94D049BB133111EB
+_LOW32 = 0xFFFFFFFF
 
-    Half the random bits of ``jax.random.uniform`` in float64; the 2^-32 granularity biases
-    an acceptance probability by less than 1e-9.
+
+def _splitmix64(seed, k):
+    """Words ``k`` (a uint64 array of counters) of the SplitMix64 sequence of ``seed``.
+
+    A counter-based generator (word ``k`` is a bijective mix of ``seed + (k + 1) golden``),
+    so every word is computed independently, inside the loop that consumes it: about
+    1 ns per 64 bits on one core, against ~6 ns per 32 bits for threefry.  SplitMix64
+    passes BigCrush; each step takes a fresh 64-bit seed (threefry) from the run's
+    ``jax.random`` key, so the same key gives the same numbers.
     """
-    bits = jax.random.bits(key, shape, dtype=jnp.uint32)
-    return (bits.astype(jnp.float64) + 0.5) * 2.0**-32
+    z = seed + jnp.uint64(_GOLDEN) * (k.astype(jnp.uint64) + jnp.uint64(1))
+    z = (z ^ (z >> 30)) * jnp.uint64(_MIX1)
+    z = (z ^ (z >> 27)) * jnp.uint64(_MIX2)
+    return z ^ (z >> 31)
 
 
-def _step_arrays(x, v2max, key, consts, gas: HomogeneousGas):
-    """One DSMC step on the state array; returns ``(x, dt, accepted, gamma, gamma12)``.
+def _pair_uniforms(seed, k, h: int, dim: int):
+    """The uniforms of the pairs ``k`` (int array, ``0 <= k < h``): the acceptance uniform
+    and the ``d - 1`` uniforms of the normal, from the words ``k`` (and ``h + k`` in 3D)."""
+    words = [_splitmix64(seed, k + j * h) for j in range(dim - 1)]
+    u = [_uniform32(words[0] >> 32), _uniform32(words[0] & _LOW32)]
+    return u + ([_uniform32(words[1] >> 32)] if dim == 3 else [])
 
-    ``v2max = max |v_i|^2`` (total momentum zero) gives the majorant ``g_max = 2 sqrt(v2max)``
-    of every ``|v_i - v_j|``.
-    ``gamma``/``gamma12`` are the impact angles (rad, between ``n`` and the contact / the
-    translational relative velocity) of all candidate pairs, ``accepted`` their mask.
+
+def _uniform32(bits):
+    """Uniforms in ``(0, 1)`` from 32 bits each (``bits < 2^32``): ``(k + 1/2) 2^-32``.
+
+    The 2^-32 granularity biases an acceptance probability by less than 1e-9.
     """
-    n, dim = x.shape[0], gas.dim
-    e, beta0, mu, q = consts["e"], consts["beta0"], consts["mu"], consts["q"]
-    k_pair, k_u, k_kick = jax.random.split(key, 3)
-    x = x[_pair_order(k_pair, n, gas.pairing)]
-    n_pairs = n // 2
-    pairs = x[: 2 * n_pairs].reshape(n_pairs, 2, x.shape[1])
-    x1, x2 = pairs[:, 0], pairs[:, 1]
-    v1, w1 = _split(x1, dim)
-    v2, w2 = _split(x2, dim)
-    g = v1 - v2
-    u = _uniform(k_u, (n_pairs, dim))
-    nrm, gabs = _sample_normals(g, u[:, 1:], dim)
+    return (bits.astype(jnp.uint32).astype(jnp.float64) + 0.5) * 2.0**-32
+
+
+#: Box-Muller angle table: ``cos, sin`` of ``2 pi j / 2^10`` (the rest of the angle is a
+#: rotation by ``delta < 2 pi 2^-10``, whose cosine and sine are Taylor series exact to 1e-16).
+_ANGLE_BITS = 10
+_ANGLES = 2.0 * np.pi * np.arange(2**_ANGLE_BITS) / 2**_ANGLE_BITS
+_COS, _SIN = np.cos(_ANGLES), np.sin(_ANGLES)
+
+
+def _gaussians(words, count: int):
+    """``count`` arrays of standard normals (float64), two per 64-bit word of ``words``.
+
+    Box-Muller: ``r = sqrt(-2 ln u)`` from the high 32 bits (``u = (k + 1/2) 2^-32``, the
+    logarithm in float32, relative error ~1e-7; largest ``r`` = 6.7, so the tails are
+    exact to 6.7 sigma), the angle ``2 pi (k' + 1/2) 2^-32`` from the low 32 bits by the
+    table :data:`_COS`, :data:`_SIN` and a Taylor-series rotation (float64, exact) -- no
+    transcendental function in float64 and no rejection.
+    """
+    out = []
+    for w in words:
+        hi, lo = (w >> 32).astype(jnp.uint32), (w & _LOW32).astype(jnp.uint32)
+        u = (hi.astype(jnp.float32) + jnp.float32(0.5)) * jnp.float32(2.0**-32)
+        r = jnp.sqrt(jnp.float32(-2.0) * jnp.log(u)).astype(float)
+        j = (lo >> (32 - _ANGLE_BITS)).astype(jnp.int32)
+        d = ((lo & (2 ** (32 - _ANGLE_BITS) - 1)).astype(float) + 0.5) * (2.0 * math.pi * 2.0**-32)
+        d2 = d * d
+        cd = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0 - d2 / 720.0))
+        sd = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 / 5040.0)))
+        c0, s0 = jnp.asarray(_COS)[j], jnp.asarray(_SIN)[j]
+        out += [r * (c0 * cd - s0 * sd), r * (s0 * cd + c0 * sd)]
+    return out[:count]
+
+
+def _collide_accepted(c, accepted, seed, consts, gas: HomogeneousGas):
+    """Collide the accepted pairs ``(k, k + N//2)`` of the component tuple ``c`` (exact).
+
+    The accepted pairs (about a fifth) are compacted into batches of ``M = N // 8`` slots (a
+    prefix sum of ``accepted`` gives each its slot); a batch gathers its pairs, draws their
+    normals from the same counter-based words as every other pair would use, collides them
+    and scatters the results back.  A ``while_loop`` repeats until every accepted pair is
+    done (one batch unless more than a quarter of the pairs are accepted), so no collision is
+    ever dropped; the unused slots point out of range (gathered as zeros, scatter dropped).
+    """
+    n, dim = c[0].shape[-1], gas.dim
+    h = n // 2
+    m = max(1, h // 4)
+    rank = jnp.cumsum(accepted.astype(jnp.int32)) - 1
+    count = rank[-1] + 1
+    pairs = jnp.arange(h, dtype=jnp.int32)
+
+    def batch(state):
+        c, start = state
+        slot = jnp.where(accepted & (rank >= start) & (rank < start + m), rank - start, m)
+        k = jnp.full(m, n, jnp.int32).at[slot].set(pairs, mode="drop")  # n: empty slot
+        y1 = tuple(a.at[k].get(mode="fill", fill_value=0.0) for a in c)
+        y2 = tuple(a.at[k + h].get(mode="fill", fill_value=0.0) for a in c)
+        g = tuple(a - b for a, b in zip(y1[:dim], y2[:dim], strict=True))
+        nrm, _ = _normal_components(g, _pair_uniforms(seed, k, h, dim)[1:], jnp)
+        v1, v2, w1, w2 = _collide_components(
+            y1[:dim], y2[:dim], y1[dim:], y2[dim:], nrm,
+            e=consts["e"], beta0=consts["beta0"], mu=consts["mu"], q=consts["q"],
+            radius=gas.radius, rule=gas.rule, xp=jnp,
+        )  # fmt: skip
+        c = tuple(
+            a.at[k].set(p, mode="drop").at[k + h].set(q, mode="drop")
+            for a, p, q in zip(c, v1 + w1, v2 + w2, strict=True)
+        )
+        return c, start + m
+
+    c, _ = jax.lax.while_loop(lambda s: s[1] < count, batch, (c, jnp.int32(0)))
+    return c
+
+
+def _step_components(c, v2max, key, consts, gas: HomogeneousGas):
+    """One DSMC step on the component tuple ``c``; returns ``(c, dt, accepted, gamma,
+    gamma12)``.
+
+    ``v2max = max |v_i|^2`` gives the majorant ``g_max = 2 sqrt(v2max)`` of every
+    ``|v_i - v_j|``.  ``gamma``/``gamma12`` are the impact angles (rad, between ``n`` and the
+    contact / the translational relative velocity) of all candidate pairs, ``accepted`` their
+    mask.  The pairs are the positions ``(k, k + N//2)`` of the new order (contiguous halves);
+    only the accepted ones are collided (:func:`_collide_accepted`).
+    """
+    n, dim = c[0].shape[-1], gas.dim
+    h = n // 2
+    head = jax.random.bits(key, (3,), dtype=jnp.uint64)  # the step's only threefry call
+    seed = head[0]
+    order = _pair_order(key, head[1:], n, gas.pairing)
+    c = tuple(a[order] for a in c)
+    x1, x2 = tuple(a[:h] for a in c), tuple(a[h : 2 * h] for a in c)
+    g = tuple(a - b for a, b in zip(x1[:dim], x2[:dim], strict=True))
+    u = _pair_uniforms(seed, jnp.arange(h), h, dim)
     g_max = 2.0 * gas.majorant_factor * jnp.sqrt(v2max)
-    accepted = u[:, 0] * g_max < gabs
-    v1n, v2n, w1n, w2n = collide(
-        v1, v2, w1, w2, nrm, e=e, beta0=beta0, mu=mu, q=q, radius=gas.radius, rule=gas.rule
-    )
-    sel = accepted[:, None]
-    x1 = jnp.where(sel, _join(v1n, w1n, dim), x1)
-    x2 = jnp.where(sel, _join(v2n, w2n, dim), x2)
-    pairs = jnp.stack([x1, x2], axis=1).reshape(2 * n_pairs, x.shape[1])
-    x = pairs if n % 2 == 0 else jnp.concatenate([pairs, x[2 * n_pairs :]], axis=0)
-    dt = (2 * n_pairs / n) / (consts["kappa"] * jnp.where(g_max > 0, g_max, jnp.inf))
+    accepted = (u[0] * g_max) ** 2 < _dot_c(g, g)  # u < |g| / g_max
+    c = _collide_accepted(c, accepted, seed, consts, gas)
+    dt = (2 * h / n) / (consts["kappa"] * jnp.where(g_max > 0, g_max, jnp.inf))
     if gas.drive > 0:
-        # float32 normals (half the random bits, float32 erfinv): tails cut at ~5.4 sigma,
-        # which lowers the kick variance by ~2e-6 relative; the state stays float64
-        kick = jax.random.normal(k_kick, (n, dim), dtype=jnp.float32).astype(jnp.float64)
-        kick = (kick - jnp.mean(kick, axis=0)) * math.sqrt(n / (n - 1))
-        v, w = _split(x, dim)
-        x = _join(v + kick * jnp.sqrt(consts["drive"] * dt / gas.mass), w, dim)
-    gn = -jnp.sum(g * nrm, axis=-1)
-    gc = g - gas.radius * _cross(w1 + w2, nrm, dim)
-    gc_abs = jnp.sqrt(jnp.sum(gc * gc, axis=-1))
+        # words [0, (d-1) h) served the pairs; the kicks take the next n (2D) or 2n (3D)
+        kick_words = [
+            _splitmix64(seed, jnp.arange(n) + ((dim - 1) * h + k * n))
+            for k in range((dim + 1) // 2)
+        ]
+        scale = math.sqrt(n / (n - 1)) * jnp.sqrt(consts["drive"] * dt / gas.mass)
+        v = tuple(a + k * scale for a, k in zip(c, _gaussians(kick_words, dim), strict=False))
+        # remove the total momentum (= the mean kick, up to rounding): each normal is
+        # generated once, and the velocity mean is a cheap second pass
+        c = tuple(a - jnp.mean(a) for a in v) + c[dim:]
+    # impact angles of all candidate pairs (for the histograms of a chunk's last step only:
+    # unused inside the scan, where XLA drops them); same words, hence the same normals
+    nrm, gabs = _normal_components(g, u[1:], jnp)
+    gn = -_dot_c(g, nrm)
+    spin = tuple(a + b for a, b in zip(x1[dim:], x2[dim:], strict=True))
+    gc = tuple(a - gas.radius * b for a, b in zip(g, _cross_c(spin, nrm), strict=True))
+    gc_abs = jnp.sqrt(_dot_c(gc, gc))
     gamma = jnp.arccos(jnp.clip(-gn / jnp.where(gc_abs > 0, gc_abs, 1.0), -1.0, 1.0))
     gamma12 = jnp.arccos(jnp.clip(-gn / jnp.where(gabs > 0, gabs, 1.0), -1.0, 1.0))
-    return x, dt, accepted, gamma, gamma12
-
-
-def _cross(w, nrm, dim):
-    if dim == 2:
-        return w[..., None] * jnp.stack([-nrm[..., 1], nrm[..., 0]], axis=-1)
-    return jnp.cross(w, nrm)
+    return c, dt, accepted, gamma, gamma12
 
 
 def _consts(gas: HomogeneousGas):
@@ -448,36 +573,44 @@ def _static(gas: HomogeneousGas) -> HomogeneousGas:
 
 
 def _advance(carry, consts, static):
-    """One step of the scan carry ``(x, key, time)``: the new carry, the step's record
-    (``dt``, ``collisions``, ``time`` and the :func:`_moments`) and the
-    ``(accepted, gamma, gamma12)`` of its candidate pairs."""
-    x, key, time = carry
+    """One step of the scan carry ``(c, key, time, v2max)`` (``c`` the component tuple,
+    ``v2max = max |v|^2``): the new carry, the step's record (``dt``, ``collisions``,
+    ``time`` and the :func:`_moments`) and the ``(accepted, gamma, gamma12)`` of its
+    candidate pairs."""
+    c, key, time, v2max = carry
     key, sub = jax.random.split(key)
-    v2max = jnp.max(jnp.sum(_split(x, static.dim)[0] ** 2, axis=-1))
-    x, dt, accepted, gamma, gamma12 = _step_arrays(x, v2max, sub, consts, static)
-    record = {"dt": dt, "collisions": jnp.sum(accepted), "time": time + dt}
-    record.update(_moments(x, static))
-    return (x, key, time + dt), record, (accepted, gamma, gamma12)
+    c, dt, accepted, gamma, gamma12 = _step_components(c, v2max, sub, consts, static)
+    moments, v2max = _moments_c(c, static)
+    record = {"dt": dt, "collisions": jnp.sum(accepted), "time": time + dt, **moments}
+    return (c, key, time + dt, v2max), record, (accepted, gamma, gamma12)
+
+
+def _start(x):
+    """The scan carry's state part of a state array: components and ``max |v|^2``."""
+    c = _columns(x)
+    dim = 2 if len(c) == 3 else 3
+    return c, jnp.max(_dot_c(c[:dim], c[:dim]), axis=-1)
 
 
 @partial(jax.jit, static_argnums=0)
 def _jit_step(static, consts, state):
-    (x, key, time), record, _ = _advance((state.x, state.key, state.time), consts, static)
-    return GasState(x=x, key=key, time=time), record
+    c, v2max = _start(state.x)
+    (c, key, time, _), record, _ = _advance((c, state.key, state.time, v2max), consts, static)
+    return GasState(x=jnp.stack(c, axis=-1), key=key, time=time), record
 
 
 #: Histogram ranges: velocity components and angular velocities in thermal units.
 _HIST_RANGE = 5.0
 
 
-def _histograms(x, accepted, gamma, gamma12, gas: HomogeneousGas, bins: int):
-    """Counts of ``v_i / sqrt(T_tr/m)``, ``w / sqrt(T_rot/I)`` and of the accepted impact
-    angles ``gamma``, ``gamma12`` (``bins`` bins on ``[-5, 5]`` and ``[pi/2, pi]``)."""
-    v, w = _split(x, gas.dim)
-    mom = _moments(x, gas)
+def _histograms(c, accepted, gamma, gamma12, gas: HomogeneousGas, bins: int):
+    """Counts of ``v_i / sqrt(T_tr/m)``, ``w / sqrt(T_rot/I)`` (``c`` the component tuple)
+    and of the accepted impact angles ``gamma``, ``gamma12`` (``bins`` bins on ``[-5, 5]``
+    and ``[pi/2, pi]``)."""
+    mom = _moments_c(c, gas)[0]
     T_tr, T_rot = mom["T_tr"], mom["T_rot"]
-    vs = (v / jnp.sqrt(T_tr / gas.mass)).ravel()
-    ws = (w / jnp.sqrt(jnp.where(T_rot > 0, T_rot, 1.0) / gas.inertia)).ravel()
+    vs = jnp.stack(c[: gas.dim]).ravel() / jnp.sqrt(T_tr / gas.mass)
+    ws = jnp.stack(c[gas.dim :]).ravel() / jnp.sqrt(jnp.where(T_rot > 0, T_rot, 1.0) / gas.inertia)
     r = (-_HIST_RANGE, _HIST_RANGE)
     weights = accepted.astype(float)
     ang = (0.5 * math.pi, math.pi)
@@ -491,16 +624,18 @@ def _histograms(x, accepted, gamma, gamma12, gas: HomogeneousGas, bins: int):
 
 def _chunk(static, consts, x, key, time, *, steps: int, bins: int):
     """``steps`` DSMC steps of one gas: the per-step records and the end-of-chunk histograms
-    (impact angles of the chunk's last step)."""
+    (impact angles of the chunk's last step).  Inside the chunk the state is a tuple of
+    component arrays (structure of arrays)."""
 
     def body(carry, _):
         carry, record, _ = _advance(carry, consts, static)
         return carry, record
 
-    carry, series = jax.lax.scan(body, (x, key, time), None, length=steps - 1)
-    (x, key, time), last, pair_info = _advance(carry, consts, static)
+    c, v2max = _start(x)
+    carry, series = jax.lax.scan(body, (c, key, time, v2max), None, length=steps - 1)
+    (c, key, time, _), last, pair_info = _advance(carry, consts, static)
     series = {k: jnp.concatenate([series[k], last[k][None]]) for k in series}
-    return x, key, time, series, _histograms(x, *pair_info, static, bins)
+    return jnp.stack(c, axis=-1), key, time, series, _histograms(c, *pair_info, static, bins)
 
 
 @partial(jax.jit, static_argnums=(0, 5, 6))
