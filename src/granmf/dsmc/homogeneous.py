@@ -107,8 +107,9 @@ def enskog_collision_frequency(T_tr, *, phi, radius, mass, dim: int = 2):
 
     ``nu = kappa <|g|>``: 2D ``2 n sigma g2 sqrt(pi T_tr/m)``, 3D
     ``4 n sigma^2 g2 sqrt(pi T_tr/m)``; ``T_tr`` per degree of freedom (J), ``radius`` (m),
-    ``mass`` (kg).  This is the inverse Enskog time of the paper's Eq. (3) with
-    ``<v> = sqrt(pi T/(2m))`` for 2D disks.
+    ``mass`` (kg).  In 2D this is the inverse Enskog time of the paper's Eq. (3),
+    :func:`granmf.fluxbalance.enskog_collision_frequency`, with the paper's ``<v>`` read as
+    the rms speed ``sqrt(2 T/m)`` (``docs/fluxbalance.md``; tested).
     """
     dim = check_dim(dim)
     check_packing(phi, dim)
