@@ -55,3 +55,24 @@ def test_broken_pipe_is_quiet():
     cmd = f"{sys.executable} -m granmf fluxbalance --a-omega {speeds} | head -c 10 >/dev/null"
     proc = subprocess.run(["bash", "-o", "pipefail", "-c", cmd], capture_output=True, text=True)
     assert "Traceback" not in proc.stderr and "BrokenPipe" not in proc.stderr, proc.stderr
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["table2", "--mu", "1e-200"],  # the rotational coupling underflows: no ratio
+        ["table2", "--mu", "nan"],
+        ["ode", "--cooling", "--T0", "0", "0"],
+        ["ode", "--T0", "-1", "0"],
+        ["ode", "--drive", "nan"],
+        ["ode", "--drive", "inf"],
+        ["dsmc", "--n", "100", "--phi", "0"],
+        ["dsmc", "--n", "100", "--steps", "20"],  # fewer steps than 2 x --batches
+        ["dsmc", "--n", "100", "--drive", "inf"],
+        ["dsmc", "--n", "100", "--discard", "1.5"],
+    ],
+)
+def test_bad_values_give_one_line_and_exit_2(argv, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"granmf {argv[0]}: error:"), err

@@ -348,9 +348,10 @@ def test_steady_and_cooling_ratios_are_roots(model, dim, mat):
 def test_paper_table2_values():
     """Computed Table 2 (the comparison with the printed values is in docs/models.md)."""
     got = {m: granmf.steady_state_ratio(m, **PAPER) for m in MODELS}
-    assert got["A"] == pytest.approx(1.53, abs=0.005)  # printed 1.53: reproduced
-    assert got["E"] == pytest.approx(5.2, abs=0.05)  # printed 5.2: reproduced
-    assert got["C"] == pytest.approx(3.87, abs=0.015)  # printed 3.87: 3.861
+    # model A in closed form: eta = q(1+beta0)/(2(1+q)), C/B' = (1 - eta/q)/eta = 26/17
+    assert got["A"] == pytest.approx(26 / 17, rel=1e-12)  # printed 1.53: reproduced
+    assert got["E"] == pytest.approx(5.1867, abs=1e-4)  # printed 5.2: reproduced
+    assert got["C"] == pytest.approx(3.8606, abs=1e-4)  # printed 3.87 (-0.24 %)
     assert got["B"] == pytest.approx(3.3267, abs=1e-4)  # printed 3.23 (misprint of 3.33?)
     assert got["D"] == pytest.approx(6.0795, abs=1e-4)  # printed 3.73: see docs/models.md
     assert granmf.PUBLISHED_TABLE2 == {"A": 1.53, "B": 3.23, "C": 3.87, "D": 3.73, "E": 5.2}

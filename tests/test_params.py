@@ -17,7 +17,7 @@ from granmf.params import CLOSE_PACKING, check_dim, check_packing, check_range
         ("e", 1.2, "[0, 1]"),
         ("e", -0.1, "[0, 1]"),
         ("beta0", 1.5, "[-1, 1]"),
-        ("mu", -0.1, "[0, inf)"),
+        ("mu", -0.1, "[0, inf]"),  # mu = inf (no sliding) is allowed
         ("q", 0.0, "(0, 1]"),
         ("q", 1.5, "(0, 1]"),
         ("e", math.nan, "[0, 1]"),
@@ -36,6 +36,14 @@ def test_material_rejects_out_of_range(field, value, allowed):
 def test_material_accepts_limits():
     Material(e=0.0, beta0=-1.0, mu=0.0, q=1.0)
     Material(e=1.0, beta0=1.0, mu=math.inf, q=0.4)
+
+
+def test_infinity_only_where_allowed():
+    with pytest.raises(ParameterError, match=r"x=inf .*\[0, inf\)"):
+        check_range("x", math.inf, 0.0, math.inf)
+    check_range("x", math.inf, 0.0, math.inf, allow_inf=True)
+    with pytest.raises(ParameterError):
+        check_range("x", -math.inf, 0.0, math.inf, allow_inf=True)
 
 
 def test_check_range_arrays_and_open_ends():

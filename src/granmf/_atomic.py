@@ -22,6 +22,9 @@ def atomic_path(path, *, prefix: str = ".tmp-", suffix: str | None = None):
         suffix = os.path.splitext(path)[1]
     fd, tmp = tempfile.mkstemp(dir=directory, prefix=prefix, suffix=suffix)
     os.close(fd)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)  # an ordinary file's mode, not mkstemp's private 0600
     try:
         yield tmp
         os.replace(tmp, path)

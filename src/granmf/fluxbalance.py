@@ -298,8 +298,9 @@ def wall_energy_change(v_y, wall_velocity, *, wall_restitution, mass, printed: b
 def wall_flux_density(
     v_y, wall_velocity, *, n_hot, hot_layer, wall_restitution, mass, printed: bool = False
 ):
-    """Energy flux into the gas per unit of ``f(v_y)`` at one wall ``h_dr`` (J/s per
-    (m/s)^-1, i.e. J m/s^2), Eq. (7): ``h_dr = (N_H/H_H) v_y Delta E(v_y, V)``.
+    """Energy flux into the gas at one wall from disks of velocity ``v_y``, ``h_dr`` (J/s
+    once multiplied by the dimensionless ``f(v_y) dv_y``), Eq. (7):
+    ``h_dr = (N_H/H_H) v_y Delta E(v_y, V)``.
 
     ``N_H`` disks in a layer of thickness ``H_H`` (m) and width ``d_h`` hit the wall at the
     rate ``(N_H/(H_H d_h)) d_h v_y f(v_y) dv_y`` for ``v_y > 0``; the restriction to

@@ -11,7 +11,9 @@ with ``d_tr/d_rot = 2`` for disks and ``1`` for spheres and ``G`` from
 rule and Maxwellian averages; the closed forms are derived by :mod:`granmf.symbolic` and
 cached in :mod:`granmf._coefficients` (no sympy at run time).  Models (Herbst et al.,
 Phys. Fluids 17, 107102 (2005)), all with Walton's rule
-``beta = min(beta0, -1 + mu (1+e)(1+1/q) cot(gamma))``:
+``beta = min(beta0, -1 + mu (1+e)(1+1/q) |cot(gamma)|)`` (gamma the impact angle between ``n``
+and the contact velocity, in (pi/2, pi] for approaching pairs, so ``|cot| = -cot``; the
+paper's ``1 + beta0 = -3(1 + r) mu cot(gamma)`` for disks):
 
 * ``"A"``: constant ``beta = beta0``;
 * ``"B"``: ``beta`` replaced by its mean over the rotation-free impact-angle distribution
@@ -199,7 +201,7 @@ def coefficient_kernel(model: str, dim: int = 2):
 def _check_material(e, beta0, mu, q):
     check_range("e", e, 0.0, 1.0)
     check_range("beta0", beta0, -1.0, 1.0)
-    check_range("mu", mu, 0.0, math.inf)
+    check_range("mu", mu, 0.0, math.inf, allow_inf=True)
     check_range("q", q, 0.0, 1.0, lo_open=True)
 
 
@@ -294,6 +296,8 @@ def steady_state_ratio(model, *, e, beta0, mu, q=0.5, dim=2) -> float:
     dim, coeffs = _prepare(model, e, beta0, mu, q, dim)
     if model not in SELF_CONSISTENT:
         _, _, bp, c = coeffs(0.0)
+        if not bp > 0.0:  # the rough coupling underflows (mu or q vanishingly small)
+            raise ParameterError("mu", mu, "values with a nonzero rotational coupling B'")
         return c / bp
 
     def h(rho):
@@ -303,6 +307,8 @@ def steady_state_ratio(model, *, e, beta0, mu, q=0.5, dim=2) -> float:
     rho = _first_root(h)
     if rho is None:
         raise ParameterError("model", model, "models with a steady state (no root of B' = rho C)")
+    if not rho > 0.0:
+        raise ParameterError("mu", mu, "values with a nonzero rotational coupling B'")
     return 1.0 / rho
 
 

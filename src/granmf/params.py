@@ -79,15 +79,20 @@ def check_range(
     *,
     lo_open: bool = False,
     hi_open: bool = False,
+    allow_inf: bool = False,
 ):
     """Check ``lo <= value <= hi`` (open ends with ``lo_open``/``hi_open``) and finiteness.
 
-    Works elementwise on arrays; returns ``value`` unchanged.  Traced JAX values pass.
+    NaN is always refused, and so are infinite values unless ``allow_inf`` (for ``mu = inf``,
+    the no-sliding limit).  Works elementwise on arrays; returns ``value`` unchanged.  Traced
+    JAX values pass.
     """
     if not _is_concrete(value):
         return value
-    left = "(" if lo_open or lo == -math.inf else "["
-    right = ")" if hi_open or hi == math.inf else "]"
+    left = "[" if allow_inf and lo == -math.inf and not lo_open else "("
+    left = left if lo == -math.inf else ("(" if lo_open else "[")
+    right = "]" if allow_inf and hi == math.inf and not hi_open else ")"
+    right = right if hi == math.inf else (")" if hi_open else "]")
     allowed = f"{left}{_fmt(lo)}, {_fmt(hi)}{right}"
     try:
         vals = _values(value)
@@ -96,7 +101,7 @@ def check_range(
     for v in vals:
         if isinstance(v, complex) or math.isnan(v):
             raise ParameterError(name, value, allowed)
-        if math.isinf(v) and not (v == lo == -math.inf or v == hi == math.inf):
+        if math.isinf(v) and not (allow_inf and (v == lo or v == hi)):
             raise ParameterError(name, value, allowed)
         if v < lo or v > hi or (lo_open and v == lo) or (hi_open and v == hi):
             raise ParameterError(name, value, allowed)
@@ -149,7 +154,7 @@ class Material:
     def __post_init__(self):
         check_range("e", self.e, 0.0, 1.0)
         check_range("beta0", self.beta0, -1.0, 1.0)
-        check_range("mu", self.mu, 0.0, math.inf)
+        check_range("mu", self.mu, 0.0, math.inf, allow_inf=True)
         check_range("q", self.q, 0.0, 1.0, lo_open=True)
 
 

@@ -45,13 +45,13 @@ from __future__ import annotations
 
 import argparse
 import functools
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
+
+from ._atomic import atomic_path
 
 __all__ = [
     "FUNCTIONS",
@@ -449,10 +449,8 @@ def main(argv=None) -> int:
             print(name, *exprs, sep="\n  ")
     if args.write:
         text = generate_module()
-        fd, tmp = tempfile.mkstemp(dir=MODULE_PATH.parent, suffix=".tmp")
-        with os.fdopen(fd, "w") as fh:
+        with atomic_path(MODULE_PATH, suffix=".tmp") as tmp, open(tmp, "w") as fh:
             fh.write(text)
-        os.replace(tmp, MODULE_PATH)
         print(f"wrote {MODULE_PATH}", file=sys.stderr)
     return 0
 

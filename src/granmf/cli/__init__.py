@@ -4,8 +4,9 @@ Each subcommand lives in its own module ``granmf.cli._<name>`` exposing
 ``add_parser(subparsers)`` (which registers its options) and ``run(args) -> int``; the module
 is imported only when its command is run, so ``granmf table2`` never imports JAX.
 
-Bad input (a :class:`granmf.ParameterError`, or any ``ValueError`` raised while validating)
-prints one line on stderr and exits with status 2, without a traceback.
+Bad input (a :class:`granmf.ParameterError`, or any other ``ValueError``, such as a result
+that is not finite and so cannot be written as JSON) prints one line on stderr and exits with
+status 2, without a traceback.
 """
 
 from __future__ import annotations
@@ -14,8 +15,6 @@ import argparse
 import importlib
 import os
 import sys
-
-from ..params import ParameterError
 
 #: command name -> (module, one-line help)
 COMMANDS = {
@@ -61,7 +60,7 @@ def main(argv=None) -> int:
             status = int(mod.run(args) or 0)
             sys.stdout.flush()  # a closed pipe surfaces here, inside the handlers below
             return status
-        except ParameterError as exc:
+        except ValueError as exc:  # ParameterError, or a value no computation can take
             print(f"granmf {argv[0]}: error: {exc}", file=sys.stderr)
             return 2
         except KeyboardInterrupt:

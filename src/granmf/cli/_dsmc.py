@@ -13,8 +13,8 @@ import json
 import math
 import os
 import sys
-import tempfile
 
+from .._atomic import atomic_path
 from ..collision import RULES
 from ..params import PAPER_MATERIAL, Material, ParameterError
 
@@ -59,23 +59,15 @@ def add_parser(p: argparse.ArgumentParser) -> None:
 def _write_npz(path, result, summary) -> None:
     import numpy as np
 
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=directory, suffix=".npz")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            np.savez(
-                f,
-                **{f"series_{k}": v for k, v in result.series.items()},
-                **result.hists,
-                edges_v=result.edges_v,
-                edges_gamma=result.edges_gamma,
-                summary=np.array(json.dumps(summary)),
-            )
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
+    with atomic_path(path, suffix=".npz") as tmp, open(tmp, "wb") as f:
+        np.savez(
+            f,
+            **{f"series_{k}": v for k, v in result.series.items()},
+            **result.hists,
+            edges_v=result.edges_v,
+            edges_gamma=result.edges_gamma,
+            summary=np.array(json.dumps(summary)),
+        )
 
 
 def _text(summary, args, models) -> str:
@@ -123,6 +115,12 @@ def run(args) -> int:
     )  # fmt: skip
     if args.n < 2:
         raise ParameterError("n", args.n, "[2, inf) particles")
+    if args.batches < 2:
+        raise ParameterError("--batches", args.batches, "integers >= 2")
+    if args.steps < 2 * args.batches:
+        raise ParameterError("--steps", args.steps, f">= 2 x --batches = {2 * args.batches}")
+    if not 0.0 <= args.discard < 1.0:
+        raise ParameterError("--discard", args.discard, "[0, 1)")
     checkpoint = args.checkpoint or (args.out + ".ckpt.npz" if args.out else None)
     result = run_homogeneous(
         gas, args.n, args.steps, key=args.seed, chunk=min(args.chunk, args.steps),

@@ -10,7 +10,7 @@ import argparse
 import math
 
 from ..experiment import Cell
-from ..params import PAPER_MATERIAL, Material, ParameterError
+from ..params import PAPER_MATERIAL, Material, ParameterError, check_range
 from ._output import emit
 
 #: Default drive (J/s): with the paper's disks the steady T_tr ~ 1.6e-5 J, i.e. an rms
@@ -66,13 +66,15 @@ def compute(args) -> dict:
         Material(args.e, args.beta0, args.mu, args.q), args.phi, args.radius, args.mass, args.dim
     )
     drive = 0.0 if args.cooling else (DEFAULT_DRIVE if args.drive is None else args.drive)
-    if not args.cooling and drive <= 0.0:
+    if not args.cooling and not 0.0 < drive < math.inf:
         raise ParameterError("--drive", drive, "(0, inf) J/s (use --cooling for H = 0)")
     G = float(params.collision_prefactor())
     if args.T0 is None:
         T0 = (2e-5, 0.0) if args.cooling else (1e-7, 0.0)
     else:
         T0 = tuple(args.T0)
+        check_range("--T0 T_tr", T0[0], 0.0, math.inf, lo_open=True)
+        check_range("--T0 T_rot", T0[1], 0.0, math.inf)
     if args.t1 is None:
         T_ref = T0[0] if args.cooling else (drive / G) ** (2.0 / 3.0)
         t1 = (1e4 if args.cooling else 200.0) / (G * math.sqrt(T_ref))

@@ -11,7 +11,7 @@ def emit(fmt: str, *, data, text, header=(), rows=(), indent: int = 2) -> None:
     """Print ``data`` as JSON, ``header`` + ``rows`` as CSV, or ``text()`` (a callable that
     returns the human-readable table) for ``fmt`` = ``"json"``, ``"csv"`` or ``"text"``."""
     if fmt == "json":
-        json.dump(data, sys.stdout, indent=indent)
+        json.dump(data, sys.stdout, indent=indent)  # mu = inf is written as Infinity
         sys.stdout.write("\n")
     elif fmt == "csv":
         writer = csv.writer(sys.stdout, lineterminator="\n")

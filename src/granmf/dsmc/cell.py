@@ -101,7 +101,7 @@ def wall_collision(
     check_range("radius", radius, 0.0, math.inf, lo_open=True)
     if rough:
         check_range("beta0", beta0, -1.0, 1.0)
-        check_range("mu", mu, 0.0, math.inf)
+        check_range("mu", mu, 0.0, math.inf, allow_inf=True)
         kw = {"beta0": beta0, "mu": mu, "rule": "walton"}
     else:
         kw = {"beta0": -1.0, "mu": 0.0, "rule": "constant"}
@@ -437,7 +437,7 @@ def run(
     wall_beta0 = cell.beta0 if wall_beta0 is None else wall_beta0
     wall_mu = cell.mu if wall_mu is None else wall_mu
     check_range("wall_beta0", wall_beta0, -1.0, 1.0)
-    check_range("wall_mu", wall_mu, 0.0, math.inf)
+    check_range("wall_mu", wall_mu, 0.0, math.inf, allow_inf=True)
     hot_layer = cell.hot_layer if hot_layer is None else hot_layer
     check_range("hot_layer", hot_layer, 0.0, cell.height / 2, lo_open=True, hi_open=True)
 

@@ -165,6 +165,8 @@ class HomogeneousGas:
             raise ParameterError("rule", self.rule, "{" + ", ".join(RULES) + "}")
         check_dim(self.dim)
         check_packing(self.phi, self.dim)
+        if self.phi == 0:  # no collisions: the DSMC time step is undefined
+            raise ParameterError("phi", self.phi, "(0, close packing) for a colliding gas")
         check_range("radius", self.radius, 0.0, math.inf, lo_open=True)
         check_range("mass", self.mass, 0.0, math.inf, lo_open=True)
         check_range("drive", self.drive, 0.0, math.inf)
@@ -559,11 +561,12 @@ def step(gas: HomogeneousGas, state: GasState):
 
 
 def _static(gas: HomogeneousGas) -> HomogeneousGas:
-    """``gas`` with the traced parameters zeroed, as the static (hashable) jit argument."""
+    """``gas`` with the traced parameters set to fixed placeholders, as the static (hashable)
+    jit argument."""
     return HomogeneousGas(
         material=Material(e=0.5, beta0=0.0, mu=math.inf, q=gas.material.q),
         rule=gas.rule,
-        phi=0.0,
+        phi=0.1,
         radius=gas.radius,
         mass=gas.mass,
         drive=1.0 if gas.drive > 0 else 0.0,
