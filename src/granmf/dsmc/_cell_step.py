@@ -36,6 +36,7 @@ import math
 from .._jax import jax, jnp
 from ..collision import collide
 from ..models import pair_correlation
+from .cell import wall_collision
 from .homogeneous import _sample_normals  # the hard-disk normal density |g.n| (issue 5)
 
 #: quantities summed per y bin: count, vx^2, vy^2, w^2, |vy|, vx, vy
@@ -46,23 +47,15 @@ N_COLD_FIELDS = 4
 N_ENERGY = 3
 
 
-def wall_collide(v, w, wall_velocity, normal, *, e, beta0, mu, q, radius, rule):
-    """Collision of disks with a wall of infinite mass (mirror-image pair, see cell.py)."""
-    v_mirror = 2.0 * wall_velocity - v
-    v1, _, w1, _ = collide(
-        v, v_mirror, w, w, normal, e=e, beta0=beta0, mu=mu, q=q, radius=radius, rule=rule
-    )
-    return v1, w1
-
-
 def _kinetic(v, w, p):
     return 0.5 * p["mass"] * jnp.sum(v * v, axis=-1) + 0.5 * p["inertia"] * w * w
 
 
 def _wall_kw(p, wall_rule):
+    """Keyword arguments of :func:`granmf.dsmc.cell.wall_collision` for the wall rule."""
     if wall_rule == "smooth":
-        return {"e": p["alpha"], "beta0": -1.0, "mu": 0.0, "rule": "constant"}
-    return {"e": p["alpha"], "beta0": p["wall_beta0"], "mu": p["wall_mu"], "rule": "walton"}
+        return {"restitution": p["alpha"]}
+    return {"restitution": p["alpha"], "beta0": p["wall_beta0"], "mu": p["wall_mu"], "rough": True}
 
 
 def _wall_y(t, p):
@@ -129,7 +122,7 @@ def _horizontal_walls(st, t0, p, cfg):
         _, vw = _wall_y(t0 + a, p)
         normal = jnp.stack([jnp.zeros_like(ny), ny], axis=-1)
         wall_v = jnp.stack([jnp.zeros_like(vw), vw], axis=-1)
-        v1, w1 = wall_collide(v0, w0, wall_v, normal, q=p["q"], radius=p["radius"], **wall_kw)
+        v1, w1 = wall_collision(v0, w0, wall_v, normal, q=p["q"], radius=p["radius"], **wall_kw)
         de = jnp.where(valid, _kinetic(v1, w1, p) - _kinetic(v0, w0, p), 0.0)
         new = {
             "x": s["x"].at[idx].set(x0 + v0[:, 0] * (a - s0), mode="drop"),
@@ -174,7 +167,7 @@ def _lateral_walls(s, t0, p, cfg):
     _, vw = _wall_y(t0 + tau, p)
     normal = jnp.stack([jnp.where(left, 1.0, -1.0), jnp.zeros_like(vx)], axis=-1)
     wall_v = jnp.stack([jnp.zeros_like(vw), vw], axis=-1)
-    v1, w1 = wall_collide(
+    v1, w1 = wall_collision(
         s["v"],
         s["w"],
         wall_v,
