@@ -26,25 +26,28 @@ Algorithm (Babovsky's disjoint pairing with a rigorous majorant; exact in expect
     particles paired, so the expected number of collisions of a pair per unit time is exactly
     ``lambda_ij``.  The acceptance rate is ``<|g|> / g_max`` (about 0.19 for ``N = 1e5``
     Maxwellian disks; see ``docs/dsmc.md`` for what bounds the throughput).
-    The pairing is a random affine permutation ``k -> (a k + b) mod P`` (``P >= N`` prime,
-    cycle-walked into ``[0, N)``) of the stored order, the pairs are the positions
-    ``(k, k + N//2)`` and the state is kept in the permuted order, so a step costs one gather
-    and no sort; ``pairing="random"`` uses a full ``jax.random.permutation`` instead (slow,
-    for cross-checks).
+    The pairing is a fresh random affine permutation ``k -> (a k + b) mod P`` (``P >= N``
+    prime, cycle-walked into ``[0, N)``) of the storage positions at every step, the pairs
+    are ``(order[k], order[k + N//2])``, so a step costs no sort; ``pairing="random"`` uses
+    a full ``jax.random.permutation`` instead (slow, for cross-checks).
+    The acceptance is the time-step criterion, not wasted work: a higher acceptance at the
+    same cost per step means a longer step (see ``docs/dsmc.md``, "kernel bands").
 
 Implementation (speed; see ``docs/dsmc.md``)
     Inside a jitted chunk the state is a tuple of component arrays (structure of arrays) and
     the collision is :func:`granmf.collision._collide_components`, the component form that
     :func:`granmf.collide` itself uses; only the accepted pairs are gathered and collided
-    (:func:`_collide_accepted`, exact).  The random numbers of a step come from one
+    (:func:`_collide_accepted`, exact); only the velocities are gathered for the
+    acceptance test, the state keeps its storage order.  The random numbers of a step come from one
     threefry call (a 64-bit seed and the pairing) and a counter-based SplitMix64 stream
-    (:func:`_splitmix64`) evaluated inside the loops that use them; thermostat normals by
-    Box-Muller (:func:`_gaussians`).
+    (:func:`_splitmix64`) evaluated inside the loops that use them; thermostat kicks from
+    the three-point law of weak order-2 schemes (:func:`_three_point`).
 
 Thermostat
-    After the collisions of a step each velocity component receives an independent Gaussian
-    kick of variance ``H dt / m`` (rescaled by ``sqrt(N/(N-1))``, then the mean velocity --
-    the mean kick, up to rounding -- removed, so total momentum stays zero and
+    After the collisions of a step each velocity component receives an independent kick of
+    variance ``H dt / m`` whose first five moments are the Gaussian's (rescaled by
+    ``sqrt(N/(N-1))``, then the mean velocity -- the mean kick, up to rounding -- removed,
+    so total momentum stays zero and
     ``d T_tr/dt = H`` exactly in the mean): the ``H`` of Eq. (1), power ``(d/2) H`` per
     particle.  ``H = 0`` is free cooling.
 
@@ -216,8 +219,9 @@ class GasState:
     """State of the simulated gas (a JAX pytree).
 
     ``x``: ``(N, d + r)`` array, each row a particle's velocity (m/s, ``d`` components)
-    followed by its angular velocity (rad/s, ``r`` = 1 in 2D, 3 in 3D); stored in an
-    arbitrary (shuffled) order.  ``key``: the ``jax.random`` key.  ``time``: physical time (s).
+    followed by its angular velocity (rad/s, ``r`` = 1 in 2D, 3 in 3D), in a fixed storage
+    order (the pairing permutes indices, not the state).  ``key``: the ``jax.random`` key.
+    ``time``: physical time (s).
     """
 
     x: jax.Array
@@ -376,12 +380,44 @@ def _pair_order(key, words, n, pairing):
     p = _next_prime(n)
     a = (1 + words[0] % jnp.uint64(p - 1)).astype(jnp.int64)
     b = (words[1] % jnp.uint64(p)).astype(jnp.int64)
-    y = (a * jnp.arange(n, dtype=jnp.int64) + b) % p
+    y = _affine_mod(a, b, p, jnp.arange(n, dtype=jnp.int32))
     if p == n:
         return y
-    return jax.lax.while_loop(
-        lambda y: jnp.any(y >= n), lambda y: jnp.where(y >= n, (a * y + b) % p, y), y
+    # cycle walking touches only the k whose image t lies in [n, p): k = a^-1 (t - b) mod p
+    t = jnp.arange(n, p, dtype=jnp.int64)
+    k = (_inverse_mod(a, p) * (t - b)) % p  # k >= n: not in the domain, dropped below
+    z = jax.lax.while_loop(  # (a cycle inside [n, p) has no k < n: not walked)
+        lambda z: jnp.any(z >= n),
+        lambda z: jnp.where(z >= n, (a * z + b) % p, z),
+        jnp.where(k < n, t, 0),
     )
+    return y.at[k].set(z.astype(y.dtype), mode="drop")
+
+
+def _affine_mod(a, b, p: int, k):
+    """``(a k + b) mod p`` (int32) for ``0 <= a, b < p`` and ``0 <= k < p``.
+
+    In float64 while ``p^2 < 2^53`` (every intermediate an exact integer; the floor of the
+    rounded quotient is off by at most one, corrected): int64 division is not vectorised
+    on x86 and cost 0.3 ms per 10^5 elements.
+    """
+    if p * p >= 2**53:
+        return ((a * k.astype(jnp.int64) + b) % p).astype(jnp.int64)
+    x = a.astype(jnp.float64) * k.astype(jnp.float64) + b.astype(jnp.float64)
+    r = x - jnp.floor(x * (1.0 / p)) * p
+    r = jnp.where(r < 0, r + p, jnp.where(r >= p, r - p, r))
+    return r.astype(jnp.int32)
+
+
+def _inverse_mod(a, p: int):
+    """``a^-1 mod p`` (int64 scalar ``a``, ``p`` prime ``< 2^31``): ``a^(p-2)`` by squaring."""
+    result, base, e = jnp.int64(1), a % p, p - 2
+    while e:
+        if e & 1:
+            result = result * base % p
+        base = base * base % p
+        e >>= 1
+    return result
 
 
 #: SplitMix64 constants (Steele, Lea & Flood, OOPSLA 2014): the Weyl increment and the
@@ -421,60 +457,70 @@ def _uniform32(bits):
     return (bits.astype(jnp.uint32).astype(jnp.float64) + 0.5) * 2.0**-32
 
 
-#: Box-Muller angle table: ``cos, sin`` of ``2 pi j / 2^10`` (the rest of the angle is a
-#: rotation by ``delta < 2 pi 2^-10``, whose cosine and sine are Taylor series exact to 1e-16).
-_ANGLE_BITS = 10
-_ANGLES = 2.0 * np.pi * np.arange(2**_ANGLE_BITS) / 2**_ANGLE_BITS
-_COS, _SIN = np.cos(_ANGLES), np.sin(_ANGLES)
+#: ``round(2^32 / 6)``: a 32-bit uniform below it has probability 1/6 (to 1e-10).
+_SIXTH = round(2**32 / 6)
 
 
-def _gaussians(words, count: int):
-    """``count`` arrays of standard normals (float64), two per 64-bit word of ``words``.
+def _three_point(words, count: int):
+    """``count`` arrays of thermostat kicks of unit variance, two per 64-bit word of ``words``.
 
-    Box-Muller: ``r = sqrt(-2 ln u)`` from the high 32 bits (``u = (k + 1/2) 2^-32``, the
-    logarithm in float32, relative error ~1e-7; largest ``r`` = 6.7, so the tails are
-    exact to 6.7 sigma), the angle ``2 pi (k' + 1/2) 2^-32`` from the low 32 bits by the
-    table :data:`_COS`, :data:`_SIN` and a Taylor-series rotation (float64, exact) -- no
-    transcendental function in float64 and no rejection.
+    The three-point law ``P(+-sqrt 3) = 1/6``, ``P(0) = 2/3`` of the simplified weak
+    order-2 schemes for stochastic differential equations (Kloeden & Platen, *Numerical
+    Solution of Stochastic Differential Equations*, 1992, Sec. 14.2): its moments equal the
+    Gaussian's up to the fifth (0, 1, 0, 3, 0), so a kick of variance ``H dt / m`` adds
+    the white-noise thermostat's variance and no fourth cumulant to the velocities; the
+    first difference is the sixth moment (9 against 15), an ``O(dt^3)`` effect.  From 32
+    bits each (the variance is ``1 + 8e-10``): no logarithm, no table.
     """
     out = []
     for w in words:
-        hi, lo = (w >> 32).astype(jnp.uint32), (w & _LOW32).astype(jnp.uint32)
-        u = (hi.astype(jnp.float32) + jnp.float32(0.5)) * jnp.float32(2.0**-32)
-        r = jnp.sqrt(jnp.float32(-2.0) * jnp.log(u)).astype(float)
-        j = (lo >> (32 - _ANGLE_BITS)).astype(jnp.int32)
-        d = ((lo & (2 ** (32 - _ANGLE_BITS) - 1)).astype(float) + 0.5) * (2.0 * math.pi * 2.0**-32)
-        d2 = d * d
-        cd = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0 - d2 / 720.0))
-        sd = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 / 5040.0)))
-        c0, s0 = jnp.asarray(_COS)[j], jnp.asarray(_SIN)[j]
-        out += [r * (c0 * cd - s0 * sd), r * (s0 * cd + c0 * sd)]
+        for bits in ((w >> 32).astype(jnp.uint32), (w & _LOW32).astype(jnp.uint32)):
+            plus = (bits < _SIXTH).astype(jnp.float64)
+            minus = (bits >= 2**32 - _SIXTH).astype(jnp.float64)
+            out.append(math.sqrt(3.0) * (plus - minus))
     return out[:count]
 
 
-def _collide_accepted(c, accepted, seed, consts, gas: HomogeneousGas):
-    """Collide the accepted pairs ``(k, k + N//2)`` of the component tuple ``c`` (exact).
+def _ranks(accepted):
+    """Exclusive prefix count of the boolean array ``accepted`` (the slot of each True) and
+    the total: bits packed in 32-bit words, ranks by ``population_count`` and a prefix sum
+    over the words (three times faster than ``cumsum`` over the flags on XLA-CPU)."""
+    h = accepted.shape[-1]
+    shifts = jnp.arange(32, dtype=jnp.uint32)
+    words = jnp.pad(accepted, (0, (-h) % 32)).reshape(-1, 32).astype(jnp.uint32) << shifts
+    words = jnp.sum(words, axis=1, dtype=jnp.uint32)
+    counts = jax.lax.population_count(words).astype(jnp.int32)
+    before = jnp.cumsum(counts) - counts
+    below = jax.lax.population_count(words[:, None] & ((jnp.uint32(1) << shifts) - 1))
+    return (before[:, None] + below.astype(jnp.int32)).ravel()[:h], before[-1] + counts[-1]
 
-    The accepted pairs (about a fifth) are compacted into batches of ``M = N // 8`` slots (a
-    prefix sum of ``accepted`` gives each its slot); a batch gathers its pairs, draws their
-    normals from the same counter-based words as every other pair would use, collides them
-    and scatters the results back.  A ``while_loop`` repeats until every accepted pair is
-    done (one batch unless more than a quarter of the pairs are accepted), so no collision is
-    ever dropped; the unused slots point out of range (gathered as zeros, scatter dropped).
+
+def _collide_accepted(c, accepted, order, seed, consts, gas: HomogeneousGas):
+    """Collide the accepted pairs ``(order[k], order[k + N//2])`` of the component tuple
+    ``c`` (exact).
+
+    The accepted pairs (about a fifth) are compacted: :func:`_ranks` gives each its slot and
+    one scatter writes the table of slots; batches of ``M = 256 + N/64`` slots gather their
+    pairs, draw their normals from the same counter-based words as every other pair would
+    use, collide them and scatter the results back.  A ``while_loop`` runs until every
+    accepted pair is done, so no collision is ever dropped; the unused slots of the last
+    batch point out of range (gathered as zeros, scatter dropped).
     """
     n, dim = c[0].shape[-1], gas.dim
     h = n // 2
-    m = max(1, h // 4)
-    rank = jnp.cumsum(accepted.astype(jnp.int32)) - 1
-    count = rank[-1] + 1
-    pairs = jnp.arange(h, dtype=jnp.int32)
+    m = min(h, 256 + h // 32)
+    rank, count = _ranks(accepted)
+    slots = jnp.full(h + m, n, jnp.int32)  # n: an empty slot
+    slots = slots.at[jnp.where(accepted, rank, h + m)].set(
+        jnp.arange(h, dtype=jnp.int32), mode="drop", unique_indices=True
+    )
 
     def batch(state):
         c, start = state
-        slot = jnp.where(accepted & (rank >= start) & (rank < start + m), rank - start, m)
-        k = jnp.full(m, n, jnp.int32).at[slot].set(pairs, mode="drop")  # n: empty slot
-        y1 = tuple(a.at[k].get(mode="fill", fill_value=0.0) for a in c)
-        y2 = tuple(a.at[k + h].get(mode="fill", fill_value=0.0) for a in c)
+        k = jax.lax.dynamic_slice(slots, (start,), (m,))
+        i1, i2 = (order.at[j].get(mode="fill", fill_value=n) for j in (k, k + h))
+        y1 = tuple(a.at[i1].get(mode="fill", fill_value=0.0) for a in c)
+        y2 = tuple(a.at[i2].get(mode="fill", fill_value=0.0) for a in c)
         g = tuple(a - b for a, b in zip(y1[:dim], y2[:dim], strict=True))
         nrm, _ = _normal_components(g, _pair_uniforms(seed, k, h, dim)[1:], jnp)
         v1, v2, w1, w2 = _collide_components(
@@ -483,7 +529,7 @@ def _collide_accepted(c, accepted, seed, consts, gas: HomogeneousGas):
             radius=gas.radius, rule=gas.rule, xp=jnp,
         )  # fmt: skip
         c = tuple(
-            a.at[k].set(p, mode="drop").at[k + h].set(q, mode="drop")
+            a.at[i1].set(p, mode="drop").at[i2].set(q, mode="drop")
             for a, p, q in zip(c, v1 + w1, v2 + w2, strict=True)
         )
         return c, start + m
@@ -499,21 +545,23 @@ def _step_components(c, v2max, key, consts, gas: HomogeneousGas):
     ``v2max = max |v_i|^2`` gives the majorant ``g_max = 2 sqrt(v2max)`` of every
     ``|v_i - v_j|``.  ``gamma``/``gamma12`` are the impact angles (rad, between ``n`` and the
     contact / the translational relative velocity) of all candidate pairs, ``accepted`` their
-    mask.  The pairs are the positions ``(k, k + N//2)`` of the new order (contiguous halves);
-    only the accepted ones are collided (:func:`_collide_accepted`).
+    mask.  The pairs are the particles ``(order[k], order[k + N//2])`` of a fresh random
+    order (:func:`_pair_order`); the state keeps its storage order, only the velocities
+    are gathered for the acceptance test and only the accepted pairs are collided
+    (:func:`_collide_accepted`).
     """
     n, dim = c[0].shape[-1], gas.dim
     h = n // 2
     head = jax.random.bits(key, (3,), dtype=jnp.uint64)  # the step's only threefry call
     seed = head[0]
     order = _pair_order(key, head[1:], n, gas.pairing)
-    c = tuple(a[order] for a in c)
-    x1, x2 = tuple(a[:h] for a in c), tuple(a[h : 2 * h] for a in c)
-    g = tuple(a - b for a, b in zip(x1[:dim], x2[:dim], strict=True))
+    o1, o2 = order[:h], order[h : 2 * h]
+    g = tuple(a[o1] - a[o2] for a in c[:dim])
     u = _pair_uniforms(seed, jnp.arange(h), h, dim)
     g_max = 2.0 * gas.majorant_factor * jnp.sqrt(v2max)
     accepted = (u[0] * g_max) ** 2 < _dot_c(g, g)  # u < |g| / g_max
-    c = _collide_accepted(c, accepted, seed, consts, gas)
+    spin = tuple(a[o1] + a[o2] for a in c[dim:])  # (pre-collision, for the angles)
+    c = _collide_accepted(c, accepted, order, seed, consts, gas)
     dt = (2 * h / n) / (consts["kappa"] * jnp.where(g_max > 0, g_max, jnp.inf))
     if gas.drive > 0:
         # words [0, (d-1) h) served the pairs; the kicks take the next n (2D) or 2n (3D)
@@ -522,7 +570,7 @@ def _step_components(c, v2max, key, consts, gas: HomogeneousGas):
             for k in range((dim + 1) // 2)
         ]
         scale = math.sqrt(n / (n - 1)) * jnp.sqrt(consts["drive"] * dt / gas.mass)
-        v = tuple(a + k * scale for a, k in zip(c, _gaussians(kick_words, dim), strict=False))
+        v = tuple(a + k * scale for a, k in zip(c, _three_point(kick_words, dim), strict=False))
         # remove the total momentum (= the mean kick, up to rounding): each normal is
         # generated once, and the velocity mean is a cheap second pass
         c = tuple(a - jnp.mean(a) for a in v) + c[dim:]
@@ -530,7 +578,6 @@ def _step_components(c, v2max, key, consts, gas: HomogeneousGas):
     # unused inside the scan, where XLA drops them); same words, hence the same normals
     nrm, gabs = _normal_components(g, u[1:], jnp)
     gn = -_dot_c(g, nrm)
-    spin = tuple(a + b for a, b in zip(x1[dim:], x2[dim:], strict=True))
     gc = tuple(a - gas.radius * b for a, b in zip(g, _cross_c(spin, nrm), strict=True))
     gc_abs = jnp.sqrt(_dot_c(gc, gc))
     gamma = jnp.arccos(jnp.clip(-gn / jnp.where(gc_abs > 0, gc_abs, 1.0), -1.0, 1.0))
@@ -644,8 +691,14 @@ def _chunk(static, consts, x, key, time, *, steps: int, bins: int):
 
 @partial(jax.jit, static_argnums=(0, 5, 6))
 def _jit_chunk(static, consts, x, key, time, steps, bins):
-    """The chunk of every replica (vmapped over the leading axis of ``x``, ``key``, ``time``)."""
+    """The chunk of every replica (vmapped over the leading axis of ``x``, ``key``, ``time``).
+
+    A single replica is not vmapped: a vmapped ``while_loop`` (the collision batches)
+    selects between the old and the new carry -- the whole state -- at every iteration.
+    """
     f = partial(_chunk, static, consts, steps=steps, bins=bins)
+    if x.shape[0] == 1:
+        return jax.tree_util.tree_map(lambda a: a[None], f(x[0], key[0], time[0]))
     return jax.vmap(f)(x, key, time)
 
 
