@@ -3,7 +3,8 @@
 Times :func:`granmf.dsmc.homogeneous.run_homogeneous` (JAX, jitted ``lax.scan``, float64)
 and a plain-numpy vectorised sampler of the same physics and the same algorithm (random
 disjoint pairs per step, normals from the collision kernel, acceptance ``|g| / g_max``,
-white-noise thermostat, :func:`granmf.collide` on numpy arrays) in the same run, for
+white-noise thermostat with ``rng.normal`` kicks -- granmf's three-point kicks have the same
+first five moments --, :func:`granmf.collide` on numpy arrays) in the same run, for
 N = 1e4, 1e5, 1e6 driven disks with Walton's rule (the paper's material), and prints both
 and their ratio.  One core: XLA's intra-op threads are switched off and the process is
 pinned to one CPU.  Each sampler is timed ``--repeat`` times (default 3) and the best run is

@@ -312,6 +312,81 @@ def test_step_and_init_pair():
     np.testing.assert_array_equal(np.asarray(new.x), np.asarray(again.x))
 
 
+# ------------------------------------------------------------------- the fast step's parts
+
+
+def _cycle_walked(a, b, p, n):
+    """Reference of the affine order: ``y = (a k + b) mod p``, re-applied while ``y >= n``."""
+    out = []
+    for k in range(n):
+        y = (a * k + b) % p
+        while y >= n:
+            y = (a * y + b) % p
+        out.append(y)
+    return np.array(out)
+
+
+@pytest.mark.parametrize("n", [2, 3, 10, 1001, 4001, 12_000])
+def test_affine_order_is_the_cycle_walked_map(n):
+    """The vectorised order (float64 modular arithmetic, cycle walking only of the points
+    whose image falls in [n, p), found through a^-1) equals the plain definition, and is a
+    permutation; including multipliers whose cycles stay inside [n, p)."""
+    from granmf._jax import jax, jnp
+
+    p = hg._next_prime(n)
+    for seed in range(40):
+        words = jax.random.bits(jax.random.key(seed), (2,), dtype=jnp.uint64)
+        order = np.asarray(hg._pair_order(None, words, n, "affine"))
+        a, b = 1 + int(words[0]) % (p - 1), int(words[1]) % p
+        np.testing.assert_array_equal(order, _cycle_walked(a, b, p, n))
+
+
+@pytest.mark.parametrize("h", [1, 31, 32, 33, 1000, 50_001])
+def test_popcount_ranks_equal_the_prefix_sum(h):
+    from granmf._jax import jnp
+
+    flags = np.random.default_rng(h).random(h) < 0.2
+    rank, count = hg._ranks(jnp.asarray(flags))
+    np.testing.assert_array_equal(np.asarray(rank)[flags], np.cumsum(flags)[flags] - 1)
+    assert int(count) == flags.sum()
+
+
+def test_three_point_kicks_have_gaussian_moments():
+    """Thermostat kicks: P(+-sqrt 3) = 1/6, P(0) = 2/3, so <x> = <x^3> = 0, <x^2> = 1,
+    <x^4> = 3 (the Gaussian's); sample moments within 5 standard errors (2e6 kicks)."""
+    from granmf._jax import jnp
+
+    words = hg._splitmix64(jnp.uint64(2024), jnp.arange(1_000_000))
+    x = np.concatenate([np.asarray(k) for k in hg._three_point([words], 2)])
+    assert set(np.unique(x)) == {-math.sqrt(3), 0.0, math.sqrt(3)}
+    for power, exact, var in ((1, 0.0, 1.0), (2, 1.0, 2.0), (3, 0.0, 15.0), (4, 3.0, 18.0)):
+        # var: the variance of x^power under the law (E x^2k - (E x^k)^2)
+        assert_statistically_close(np.mean(x**power), exact, math.sqrt(var / x.size))
+
+
+def test_single_replica_is_not_vmapped_but_identical():
+    """One replica skips vmap (a vmapped while_loop selects the whole state every
+    iteration); the result equals the vmapped chunk of the same state and key."""
+    from granmf._jax import jax, jnp
+
+    gas = hg.HomogeneousGas(PAPER, rule="walton", drive=H)
+    state = hg.init(gas, 500, 3)
+    static, consts = hg._static(gas), hg._consts(gas)
+    x = jnp.stack([state.x, state.x])
+    key = jnp.stack([state.key, state.key])
+    both = hg._jit_chunk(static, consts, x, key, jnp.zeros(2), 7, 10)
+    one = hg._jit_chunk(static, consts, x[:1], key[:1], jnp.zeros(1), 7, 10)
+    x2, key2, *rest2 = both
+    x1, key1, *rest1 = one
+    assert np.array_equal(jax.random.key_data(key2[1]), jax.random.key_data(key1[0]))
+    leaves2, leaves1 = (
+        jax.tree_util.tree_leaves([x2, rest2]),
+        jax.tree_util.tree_leaves([x1, rest1]),
+    )
+    for a, b in zip(leaves2, leaves1, strict=True):
+        np.testing.assert_allclose(np.asarray(a[1]), np.asarray(b[0]), rtol=1e-12, atol=0)
+
+
 # ------------------------------------------------------------- reproducibility, checkpoints
 
 
