@@ -49,6 +49,21 @@ def test_published_only_for_the_papers_parameters(capsys):
         )
 
 
+def test_json_is_strict_for_infinite_friction(capsys):
+    """mu = inf (perfectly rough contacts) is written as the string "inf": strict JSON
+    parsers refuse the Infinity token that Python's json writes by default."""
+
+    def refuse(token):
+        raise ValueError(f"non-standard JSON token {token}")
+
+    code, out, _ = run(capsys, "--format", "json", "--mu", "inf")
+    assert code == 0
+    result = json.loads(out, parse_constant=refuse)
+    assert float(result["parameters"]["mu"]) == math.inf
+    expected = granmf.steady_state_ratio("D", e=0.64, beta0=0.7, mu=math.inf)
+    assert result["models"]["D"]["computed"] == pytest.approx(expected, rel=1e-15)
+
+
 def test_text_and_csv(capsys):
     code, out, _ = run(capsys)
     assert code == 0

@@ -523,7 +523,13 @@ def cold_zone_temperature(
         g2_at=g2_at,
         wall_model=wall_model,
     )
-    return coefficient * cell.mass * a_omega**2
+    with np.errstate(over="ignore"):
+        temperature = coefficient * cell.mass * a_omega**2
+    finite = np.isfinite(temperature)
+    if not np.all(finite):
+        bad = float(np.broadcast_to(a_omega, finite.shape)[~finite].flat[0])
+        raise ParameterError("a_omega", bad, "speeds whose T_y = m (A omega)^2 is finite")
+    return temperature
 
 
 # --------------------------------------------------------------------------- defaults

@@ -297,7 +297,7 @@ def steady_state_ratio(model, *, e, beta0, mu, q=0.5, dim=2) -> float:
     if model not in SELF_CONSISTENT:
         _, _, bp, c = coeffs(0.0)
         if not bp > 0.0:  # the rough coupling underflows (mu or q vanishingly small)
-            raise ParameterError("mu", mu, "values with a nonzero rotational coupling B'")
+            raise _no_coupling(mu, q)
         return c / bp
 
     def h(rho):
@@ -308,8 +308,15 @@ def steady_state_ratio(model, *, e, beta0, mu, q=0.5, dim=2) -> float:
     if rho is None:
         raise ParameterError("model", model, "models with a steady state (no root of B' = rho C)")
     if not rho > 0.0:
-        raise ParameterError("mu", mu, "values with a nonzero rotational coupling B'")
+        raise _no_coupling(mu, q)
     return 1.0 / rho
+
+
+def _no_coupling(mu, q) -> ParameterError:
+    """The error of a rotational coupling ``B'`` that underflows to 0, naming the smaller of
+    the friction ``mu`` and the inertia factor ``q`` (both enter ``B'`` as factors)."""
+    name, value = ("q", q) if q < mu else ("mu", mu)
+    return ParameterError(name, value, "values with a nonzero rotational coupling B'")
 
 
 def cooling_ratio(model, *, e, beta0, mu, q=0.5, dim=2) -> float:
