@@ -137,6 +137,50 @@ def test_steady_ratio_against_mean_field(rule, model, dim):
         assert (ratio - theory) * (bal - shuf) > 0
 
 
+def _mean_field_rates(gas, model, T_tr, T_rot):
+    """The collision terms of Eq. (1): G (-A T^3/2 + B T^1/2 T_rot), k G (B' T^3/2 - C ...)."""
+    m = gas.material
+    c = models.coefficients(
+        model, e=m.e, beta0=m.beta0, mu=m.mu, q=m.q, dim=gas.dim, rot_ratio=T_rot / T_tr
+    )
+    G = gas.meanfield_params().collision_prefactor()
+    k = 2.0 if gas.dim == 2 else 1.0
+    return (
+        G * (-c.A * T_tr**1.5 + c.B * T_tr**0.5 * T_rot),
+        k * G * (c.Bp * T_tr**1.5 - c.C * T_tr**0.5 * T_rot),
+    )
+
+
+def _temperatures(gas, v, w):
+    r = 1 if gas.dim == 2 else 3
+    T_tr = gas.mass * np.mean(np.sum(v * v, axis=-1)) / gas.dim
+    return T_tr, gas.inertia * np.mean(np.reshape(w * w, (v.shape[0], -1)).sum(axis=-1)) / r
+
+
+@pytest.mark.parametrize(
+    ("rule", "model", "dim"),
+    [
+        ("constant", "A", 2),
+        ("walton-translational", "D", 2),
+        ("walton", "E", 2),
+        ("constant", "A", 3),
+    ],
+)
+def test_collision_rates_of_a_gaussian_sample_are_the_mean_field(rule, model, dim):
+    """The exact collision integral (Monte Carlo over pairs) on independent Gaussian v, w is
+    Eq. (1)'s collision term at the sample's temperatures, for both equations (5 standard
+    errors of the pair average; 4e5 particles, so the sample's own a2 ~ 3e-3 is negligible)."""
+    material = PAPER if dim == 2 else Material(e=0.64, beta0=0.7, mu=0.14, q=0.4)
+    gas = hg.HomogeneousGas(material, rule=rule, dim=dim)
+    v, w = _gaussian_sample(gas, 400_000, seed=2)
+    rates = hg.collision_rates(gas, v, w, pairs=400_000, seed=3)
+    expected = _mean_field_rates(gas, model, *_temperatures(gas, v, w))
+    for name, mf in zip(("T_tr", "T_rot"), expected, strict=True):
+        rate, err = rates[name]
+        print(f"{rule} {dim}D d{name}/dt: exact {rate:.4e} +- {err:.1e}, model {model} {mf:.4e}")
+        assert_statistically_close(rate, mf, err)
+
+
 def test_walton_real_angle_closer_to_E_than_C():
     """Model C (beta averaged over the impact-angle distribution) vs E (beta(gamma) inside
     the integrals): the DSMC of Walton's rule on the real angle is much closer to E."""
@@ -197,7 +241,11 @@ def test_free_cooling_follows_the_ode():
     transient is off by O(h) (here ~1 %, visible at 5 sigma).  The test therefore runs the
     same physical time with the step 4 times shorter (``majorant_factor=4``) and checks
     (i) first-order convergence and (ii) that the Richardson extrapolation to dt -> 0,
-    ``(4 d_4 - d_1) / 3``, agrees with the ODE within 5 standard errors.
+    ``(4 d_4 - d_1) / 3``, agrees with the ODE within 5 standard errors.  At this size the
+    errors are ~1.5 %; a 16x larger run resolves a -2 % T_rot deviation that does not shrink
+    with the step (docs/dsmc.md), so (iii) the test also shows where it comes from: the
+    exact collision integral on the final state against Eq. (1), with and without the
+    translation-rotation correlation.
     """
     coarse, fine = cooling(20), cooling(80, 4.0)
     t_end = 0.95 * min(coarse.time[-1].min(), fine.time[-1].min())
@@ -211,6 +259,24 @@ def test_free_cooling_follows_the_ode():
         )
         assert_statistically_close(ext, 0.0, ext_err)
         assert abs(d4) < abs(d1) or abs(d1) < 5 * e1
+    # beyond the step: at t_end the exact collision integral on the DSMC state differs from
+    # Eq. (1) at the same temperatures; with w shuffled (correlations removed) most of the
+    # difference goes away -- the transient builds a translation-rotation correlation that
+    # the mean field neglects (docs/dsmc.md, "Results")
+    x = np.asarray(fine.state.x).reshape(-1, 3)
+    v, w = x[:, :2], x[:, 2]
+    shuffled = w[np.random.default_rng(0).permutation(w.size)]
+    state = hg.collision_rates(fine.gas, v, w, pairs=1_000_000)
+    shuf = hg.collision_rates(fine.gas, v, shuffled, pairs=1_000_000)
+    _, mf_rot = _mean_field_rates(fine.gas, "A", *_temperatures(fine.gas, v, w))
+    corr = np.mean(np.sum(v * v, 1) * w * w) / (np.mean(np.sum(v * v, 1)) * np.mean(w * w)) - 1
+    dev, dev_shuf = state["T_rot"][0] / mf_rot - 1, shuf["T_rot"][0] / mf_rot - 1
+    err = state["T_rot"][1] / abs(mf_rot)
+    print(
+        f"dT_rot/dt at t_end: exact/Eq.(1) - 1 = {dev:+.4f} +- {err:.4f} (state), "
+        f"{dev_shuf:+.4f} (w shuffled); corr_vw {corr:+.4f}"
+    )
+    assert corr > 0.03 and abs(dev) > 5 * err and abs(dev_shuf) < abs(dev) / 2
 
 
 def test_free_cooling_reaches_haff_law():

@@ -30,6 +30,7 @@ _LAZY = {
     "GasState": "dsmc.homogeneous",
     "HomogeneousGas": "dsmc.homogeneous",
     "balance_ratio": "dsmc.homogeneous",
+    "collision_rates": "dsmc.homogeneous",
     "enskog_collision_frequency": "dsmc.homogeneous",
     "run_homogeneous": "dsmc.homogeneous",
     "VibratedCellResult": "dsmc.cell",

@@ -81,6 +81,7 @@ __all__ = [
     "GasState",
     "HomogeneousGas",
     "balance_ratio",
+    "collision_rates",
     "enskog_collision_frequency",
     "init",
     "run_homogeneous",
@@ -960,17 +961,8 @@ def balance_ratio(gas: HomogeneousGas, v, w, *, seed=0, pairs: int = 200_000, gr
     standard error by the jackknife over ``groups`` groups of pairs (it covers the Monte
     Carlo error of the pairs, not the sampling error of the state).  numpy; ``seed`` seeds it.
     """
-    v = np.asarray(v, float)
-    w = np.asarray(w, float)
-    n = _check_n(v.shape[0])
-    d = gas.dim
-    rng = np.random.default_rng(seed)
-    i = rng.integers(0, n, pairs)
-    j = (i + rng.integers(1, n, pairs)) % n  # uniform partner j != i
-    g = v[i] - v[j]
-    nrm, gabs = _sample_normals(g, rng.random((pairs, d - 1)), d, xp=np)
-    m = gas.material
-    kw = {"e": m.e, "beta0": m.beta0, "mu": m.mu, "q": m.q, "radius": gas.radius}
+    v, w, (i, j, nrm, gabs), kw = _pair_sample(gas, v, w, seed, pairs)
+    n, d = v.shape[0], gas.dim
     T_tr = gas.mass * np.mean(np.sum(v * v, axis=-1)) / d
     r = 1 if d == 2 else 3
     T_rot = gas.inertia * np.mean(np.sum(np.reshape(w * w, (n, -1)), axis=-1)) / r
@@ -1004,3 +996,50 @@ def balance_ratio(gas: HomogeneousGas, v, w, *, seed=0, pairs: int = 200_000, gr
     loo = T_tr / (np.exp(2.0 * np.array(loo)) * T_rot)
     err = math.sqrt((groups - 1) / groups * np.sum((loo - loo.mean()) ** 2))
     return T_tr / (math.exp(2.0 * root) * T_rot), err
+
+
+def _pair_sample(gas: HomogeneousGas, v, w, seed, pairs: int):
+    """``v``, ``w`` as float arrays, ``pairs`` uniform pairs ``i != j`` of the sample with
+    normals from the collision kernel ``(i, j, n, |g|)``, and the collision keywords."""
+    v = np.asarray(v, float)
+    w = np.asarray(w, float)
+    n = _check_n(v.shape[0])
+    rng = np.random.default_rng(seed)
+    i = rng.integers(0, n, pairs)
+    j = (i + rng.integers(1, n, pairs)) % n  # uniform partner j != i
+    nrm, gabs = _sample_normals(v[i] - v[j], rng.random((pairs, gas.dim - 1)), gas.dim, xp=np)
+    m = gas.material
+    kw = {"e": m.e, "beta0": m.beta0, "mu": m.mu, "q": m.q, "radius": gas.radius}
+    return v, w, (i, j, nrm, gabs), kw
+
+
+def collision_rates(gas: HomogeneousGas, v, w, *, seed=0, pairs: int = 200_000) -> dict:
+    """Collisional ``dT_tr/dt`` and ``dT_rot/dt`` (J/s) of a velocity sample, exactly.
+
+    The Enskog-Boltzmann collision integral of the homogeneous gas evaluated on the sample
+    ``v`` (``(N, d)``, m/s), ``w`` (rad/s) by Monte Carlo: pairs drawn uniformly, normals
+    from the kernel, ``dT/dt = (2/f) (kappa/2) <|g| Delta E_pair>`` (``f`` = ``d`` or the
+    rotational degrees of freedom).  No Maxwellian and no decorrelation is assumed: on
+    independent Gaussian ``v``, ``w`` it is the mean field's collision term of Eq. (1)
+    (``G (-A T_tr^{3/2} + B T_tr^{1/2} T_rot)`` and ``k G (B' T_tr^{3/2} - C T_tr^{1/2}
+    T_rot)``); on a DSMC state, the difference from it is the effect of the actual shape and
+    correlations of the distribution.  Returns ``{"T_tr": (rate, stderr), "T_rot": (rate,
+    stderr)}``, the standard errors over the pairs (not the sampling error of the state).
+    numpy; ``seed`` seeds the pairs.
+    """
+    v, w, (i, j, nrm, gabs), kw = _pair_sample(gas, v, w, seed, pairs)
+    v1, v2, w1, w2 = collide(v[i], v[j], w[i], w[j], nrm, rule=gas.rule, **kw)
+
+    def energy(a):
+        return np.reshape(a * a, (pairs, -1)).sum(axis=-1)
+
+    r = 1 if gas.dim == 2 else 3
+    out = {}
+    for name, dof, scale, new, old in (
+        ("T_tr", gas.dim, gas.mass, (v1, v2), (v[i], v[j])),
+        ("T_rot", r, gas.inertia, (w1, w2), (w[i], w[j])),
+    ):
+        change = 0.5 * scale * (energy(new[0]) + energy(new[1]) - energy(old[0]) - energy(old[1]))
+        per_pair = gas.kappa / dof * gabs * change
+        out[name] = (float(per_pair.mean()), float(per_pair.std(ddof=1) / math.sqrt(pairs)))
+    return out
