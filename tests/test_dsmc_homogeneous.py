@@ -25,6 +25,13 @@ from helpers import assert_statistically_close
 PAPER = Material(e=0.64, beta0=0.7, mu=0.14, q=0.5)
 N, STEPS, CHUNK, REPLICAS = 1000, 1200, 400, 4
 H = 1e-4  # J/s
+#: Each collision rule with the model that is its exact mean field, and the dimension.
+RULE_MODELS = [
+    ("constant", "A", 2),
+    ("walton-translational", "D", 2),
+    ("walton", "E", 2),
+    ("constant", "A", 3),
+]
 
 
 @functools.cache
@@ -90,15 +97,7 @@ def test_enskog_frequency_formula():
 # ------------------------------------------------------------------- steady ratios vs models
 
 
-@pytest.mark.parametrize(
-    ("rule", "model", "dim"),
-    [
-        ("constant", "A", 2),
-        ("walton-translational", "D", 2),
-        ("walton", "E", 2),
-        ("constant", "A", 3),
-    ],
-)
+@pytest.mark.parametrize(("rule", "model", "dim"), RULE_MODELS)
 def test_steady_ratio_against_mean_field(rule, model, dim):
     """DSMC T_tr/T_rot against the model, with the deviation decomposed.
 
@@ -157,15 +156,7 @@ def _temperatures(gas, v, w):
     return T_tr, gas.inertia * np.mean(np.reshape(w * w, (v.shape[0], -1)).sum(axis=-1)) / r
 
 
-@pytest.mark.parametrize(
-    ("rule", "model", "dim"),
-    [
-        ("constant", "A", 2),
-        ("walton-translational", "D", 2),
-        ("walton", "E", 2),
-        ("constant", "A", 3),
-    ],
-)
+@pytest.mark.parametrize(("rule", "model", "dim"), RULE_MODELS)
 def test_collision_rates_of_a_gaussian_sample_are_the_mean_field(rule, model, dim):
     """The exact collision integral (Monte Carlo over pairs) on independent Gaussian v, w is
     Eq. (1)'s collision term at the sample's temperatures, for both equations (5 standard

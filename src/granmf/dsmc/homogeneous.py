@@ -396,7 +396,8 @@ def _pair_order(key, words, n, pairing):
 
 
 def _affine_mod(a, b, p: int, k):
-    """``(a k + b) mod p`` (int32) for ``0 <= a, b < p`` and ``0 <= k < p``.
+    """``(a k + b) mod p`` for ``0 <= a, b < p`` and ``0 <= k < p`` (int32; int64 in the
+    exact-integer fallback for ``p^2 >= 2^53``).
 
     In float64 while ``p^2 < 2^53`` (every intermediate an exact integer; the floor of the
     rounded quotient is off by at most one, corrected): int64 division is not vectorised
