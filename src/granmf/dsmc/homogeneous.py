@@ -573,7 +573,7 @@ def _step_components(c, v2max, key, consts, gas: HomogeneousGas):
         ]
         scale = math.sqrt(n / (n - 1)) * jnp.sqrt(consts["drive"] * dt / gas.mass)
         v = tuple(a + k * scale for a, k in zip(c, _three_point(kick_words, dim), strict=False))
-        # remove the total momentum (= the mean kick, up to rounding): each normal is
+        # remove the total momentum (= the mean kick, up to rounding): each kick is
         # generated once, and the velocity mean is a cheap second pass
         c = tuple(a - jnp.mean(a) for a in v) + c[dim:]
     # impact angles of all candidate pairs (for the histograms of a chunk's last step only:
