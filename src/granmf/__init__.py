@@ -36,6 +36,8 @@ _LAZY = {
     "VibratedCellResult": "dsmc.cell",
     "run_vibrated_cell": "dsmc.cell",
     "wall_collision": "dsmc.cell",
+    "EDMDCellResult": "edmd.cell",
+    "run_edmd_cell": "edmd.cell",
     "Cell": "experiment",
     "FluxBalanceFit": "fluxbalance",
     "FluxBalancePrediction": "fluxbalance",

@@ -651,6 +651,10 @@ def run_table1_case(case, key, **kwargs) -> VibratedCellResult:
     return run(case.cell, case.amplitude, case.frequency, key, **kwargs)
 
 
+#: the tally analysis of :func:`run` (outputs of the chunks -> :class:`VibratedCellResult`),
+#: shared with the event-driven cell :func:`granmf.edmd.run_cell`
+analyse_tallies = _analyse
+
 #: the name under which :func:`run` is exported at the top level (``granmf.run_vibrated_cell``)
 run_vibrated_cell = run
 

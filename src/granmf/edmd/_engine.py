@@ -1,0 +1,424 @@
+"""Compiled (numba) event loop of hard rough disks in the vibrated cell.
+
+All disks are kept at the common time ``t`` (N <= a few dozen: advancing every disk to the
+next event costs less than a heap).  The calendar is a per-disk next-event array (time and
+partner: ``>= 0`` a disk, ``-1`` bottom, ``-2`` top, ``-3`` left, ``-4`` right wall); after an
+event of ``i`` (and ``j``) the events of ``i`` and ``j`` are predicted again, every disk whose
+scheduled partner was ``i`` or ``j`` is predicted again (invalidation), and every other disk
+takes ``i`` or ``j`` as partner if that collision comes before its scheduled event.
+
+Vibrating walls: the gap ``g(s) = p + u s - A sin(phase + omega s)`` between a disk's flight
+and the wall is cut at the turning points of ``g`` (``cos = u / (A omega)``, closed form)
+into monotone pieces; the first decreasing piece whose end is at or below contact brackets
+the hit, found by safeguarded Newton (bisection whenever Newton leaves the bracket or
+stalls).  So a grazing hit is never missed.  Units SI.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ._collide import collide_pair, collide_wall, pair_collision_time
+
+__all__ = ["FP", "IP", "LOG_COLUMNS", "advance", "wall_hit_time"]
+
+TWO_PI = 2.0 * math.pi
+
+#: indices of the float parameter vector
+FP = {name: k for k, name in enumerate((
+    "width", "height", "radius", "mass", "q", "e", "beta0", "mu", "alpha", "alpha_side",
+    "wall_beta0", "wall_mu", "amp", "omega", "t_contact", "u_floor", "hot_layer",
+    "v_range", "w_range", "fps",
+))}  # fmt: skip
+#: indices of the integer parameter vector
+IP = {name: k for k, name in enumerate((
+    "rule", "wall_rule", "side_rule", "n_bins", "n_hist", "sample", "record", "check", "log",
+))}  # fmt: skip
+#: columns of the collision log: time, i, j (< 0: wall), positions, velocities before/after
+LOG_COLUMNS = (
+    "t", "i", "j", "x1", "y1", "x2", "y2", "v1x", "v1y", "w1", "v2x", "v2y", "w2",
+    "v1x_after", "v1y_after", "w1_after", "v2x_after", "v2y_after", "w2_after",
+)  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def _gap(p, u, amp, omega, phase, s):
+    return p + u * s - amp * math.sin(phase + omega * s)
+
+
+@njit(cache=True)
+def _root(p, u, amp, omega, phase, lo, hi, g_lo):
+    """Root of the decreasing gap on ``[lo, hi]`` (``g(lo) > 0 >= g(hi)``): Newton, with
+    bisection whenever the Newton point leaves the bracket or halves it too slowly."""
+    x = lo
+    gx = g_lo
+    width_old = hi - lo
+    for _ in range(200):
+        d = u - amp * omega * math.cos(phase + omega * x)
+        xn = 0.5 * (lo + hi)
+        if d < 0.0:
+            xt = x - gx / d
+            if lo < xt < hi and abs(xt - x) < 0.5 * width_old:
+                xn = xt
+        width_old = abs(xn - x) if xn != x else hi - lo
+        gn = _gap(p, u, amp, omega, phase, xn)
+        if gn > 0.0:
+            lo = xn
+        else:
+            hi = xn
+        if gn == 0.0 or abs(xn - x) <= 1e-15 * abs(xn) + 1e-300 or hi - lo <= 4e-16 * hi:
+            return xn
+        x = xn
+        gx = gn
+    return hi
+
+
+@njit(cache=True)
+def wall_hit_time(p, u, amp, omega, phase, s_max):
+    """First ``s >= 0`` (s) where ``g(s) = p + u s - amp sin(phase + omega s)`` reaches 0
+    from above (``inf`` if not before ``s_max``).
+
+    ``p`` (m): gap at ``s = 0`` minus the wall's offset; ``u`` (m/s): the disk's velocity
+    away from the wall's mean position.  A disk at or inside contact and approaching
+    (``g <= 0``, ``g' <= 0``) hits at once; one at contact and leaving does not.
+    """
+    if amp == 0.0 or omega == 0.0:
+        if u >= 0.0:
+            return math.inf
+        s = p / (-u) if p > 0.0 else 0.0
+        return s if s <= s_max else math.inf
+    if u >= 0.0 and p > amp:
+        return math.inf
+    # the flight p + u s is inside the band [-amp, amp] of the wall for s in [s_lo, s_hi]
+    s_lo = 0.0 if p <= amp else (p - amp) / (-u)
+    if u < 0.0:
+        s_hi = (p + amp) / (-u)
+    else:  # g(s + T) >= g(s): if not hit within one period, never
+        s_hi = s_lo + TWO_PI / omega
+        if u > 0.0:
+            s_hi = min(s_hi, (amp - p) / u)
+    if s_hi > s_max:
+        s_hi = s_max
+    if s_lo > s_hi:
+        return math.inf
+    c = u / (amp * omega)
+    if c >= 1.0:  # g increasing: a disk that is not in contact never hits
+        return math.inf
+    g_a = _gap(p, u, amp, omega, phase, s_lo)
+    if c <= -1.0:  # g decreasing everywhere
+        if g_a <= 0.0:
+            return s_lo
+        g_b = _gap(p, u, amp, omega, phase, s_hi)
+        if g_b > 0.0:
+            return math.inf
+        return _root(p, u, amp, omega, phase, s_lo, s_hi, g_a)
+    ts = math.acos(c)  # g' < 0  <=>  cos(theta) > c  <=>  theta in (-ts, ts) mod 2 pi
+    m = (phase + omega * s_lo) % TWO_PI
+    if m < ts:
+        dec, first = True, (ts - m) / omega
+    elif m > TWO_PI - ts:
+        dec, first = True, (TWO_PI - m + ts) / omega
+    else:
+        dec, first = False, (TWO_PI - ts - m) / omega
+    len_dec = 2.0 * ts / omega
+    len_inc = (TWO_PI - 2.0 * ts) / omega
+    s_a = s_lo
+    s_b = s_lo + first
+    while True:
+        if s_b > s_hi:
+            s_b = s_hi
+        if dec:
+            if g_a <= 0.0:
+                return s_a
+            g_b = _gap(p, u, amp, omega, phase, s_b)
+            if g_b <= 0.0:
+                return _root(p, u, amp, omega, phase, s_a, s_b, g_a)
+        else:
+            g_b = _gap(p, u, amp, omega, phase, s_b)
+        if s_b >= s_hi:
+            return math.inf
+        s_a = s_b
+        g_a = g_b
+        dec = not dec
+        s_b = s_a + (len_dec if dec else len_inc)
+
+
+@njit(cache=True)
+def _predict(i, x, y, vx, vy, t, fp):
+    """Next event ``(time, partner)`` of disk ``i`` from the common time ``t``."""
+    n = x.shape[0]
+    a = fp[2]
+    sigma = 2.0 * a
+    best = math.inf
+    partner = -5
+    for k in range(n):
+        if k == i:
+            continue
+        tau = pair_collision_time(x[i] - x[k], y[i] - y[k], vx[i] - vx[k], vy[i] - vy[k], sigma)
+        if tau < best:
+            best = tau
+            partner = k
+    if vx[i] < 0.0:
+        tau = (x[i] - a) / (-vx[i]) if x[i] > a else 0.0
+        if tau < best:
+            best, partner = tau, -3
+    elif vx[i] > 0.0:
+        w_ = fp[0] - a
+        tau = (w_ - x[i]) / vx[i] if x[i] < w_ else 0.0
+        if tau < best:
+            best, partner = tau, -4
+    amp, omega = fp[12], fp[13]
+    phase = (omega * t) % TWO_PI
+    tau = wall_hit_time(y[i] - a, vy[i], amp, omega, phase, best)
+    if tau < best:
+        best, partner = tau, -1
+    tau = wall_hit_time(fp[1] - a - y[i], -vy[i], amp, omega, phase + math.pi, best)
+    if tau < best:
+        best, partner = tau, -2
+    return t + best, partner
+
+
+@njit(cache=True)
+def _sample(tf, t, x, y, vx, vy, w, ang, fp, ip, bins, cold, cold_cell, hist, hot):
+    """Add the frame at time ``tf`` to the tallies (lab-frame velocities)."""
+    n = x.shape[0]
+    height, hot_layer = fp[1], fp[16]
+    wall = fp[12] * math.sin(fp[13] * tf)
+    nb, nh = ip[3], ip[4]
+    dt = tf - t
+    for p in range(n):
+        yl = y[p] + vy[p] * dt
+        u2, v2, w2 = vx[p] * vx[p], vy[p] * vy[p], w[p] * w[p]
+        yc = yl - wall
+        b = int(yc / height * nb)
+        b = min(max(b, 0), nb - 1)
+        bins[b, 0] += 1.0
+        bins[b, 1] += u2
+        bins[b, 2] += v2
+        bins[b, 3] += w2
+        bins[b, 4] += abs(vy[p])
+        if hot_layer <= yc <= height - hot_layer:
+            cold_cell[0] += 1.0
+            cold_cell[1] += u2
+            cold_cell[2] += v2
+            cold_cell[3] += w2
+        if hot_layer <= yl <= height - hot_layer:
+            cold[0] += 1.0
+            cold[1] += u2
+            cold[2] += v2
+            cold[3] += w2
+            for k in range(3):
+                val = vx[p] if k == 0 else (vy[p] if k == 1 else w[p])
+                rng = fp[17] if k < 2 else fp[18]
+                h = int((val + rng) / (2.0 * rng) * nh)
+                if 0 <= h < nh:
+                    hist[k, h] += 1.0
+        else:
+            hot[0] += 1.0
+
+
+@njit(cache=True)
+def _drift(dt, x, y, vx, vy, w, ang, fp, exact, sample):
+    """Move every disk over ``dt``; add the exact time integrals of the lab-frame cold zone."""
+    n = x.shape[0]
+    lo, hi = fp[16], fp[1] - fp[16]
+    for p in range(n):
+        if sample:
+            if vy[p] == 0.0:
+                tau = dt if lo <= y[p] <= hi else 0.0
+            else:
+                s1 = (lo - y[p]) / vy[p]
+                s2 = (hi - y[p]) / vy[p]
+                if s1 > s2:
+                    s1, s2 = s2, s1
+                tau = min(s2, dt) - max(s1, 0.0)
+                if tau < 0.0:
+                    tau = 0.0
+            if tau > 0.0:
+                exact[0] += tau
+                exact[1] += tau * vx[p] * vx[p]
+                exact[2] += tau * vy[p] * vy[p]
+                exact[3] += tau * w[p] * w[p]
+        x[p] += vx[p] * dt
+        y[p] += vy[p] * dt
+        ang[p] += w[p] * dt
+
+
+@njit(cache=True)
+def _check_gaps(x, y, t, fp, check):
+    n = x.shape[0]
+    a = fp[2]
+    sigma = 2.0 * a
+    wall = fp[12] * math.sin(fp[13] * t)
+    for p in range(n):
+        for k in range(p + 1, n):
+            d = math.sqrt((x[p] - x[k]) ** 2 + (y[p] - y[k]) ** 2)
+            check[0] = min(check[0], d / sigma - 1.0)
+        g = min(x[p] - a, fp[0] - a - x[p], y[p] - a - wall, fp[1] + wall - a - y[p])
+        check[1] = min(check[1], g / sigma)
+
+
+@njit(cache=True)
+def _kinetic(vx, vy, w, m, inertia):
+    return 0.5 * m * (vx * vx + vy * vy), 0.5 * inertia * w * w
+
+
+@njit(cache=True)
+def _collide(i, j, t, x, y, vx, vy, w, t_last, fp, ip, budget, counts, log, n_log):
+    """Apply the event of disk ``i`` with partner ``j`` at time ``t``; tally its energy."""
+    a, m, q = fp[2], fp[3], fp[4]
+    inertia = q * m * a * a
+    tc = fp[14]
+    if j >= 0:
+        dx, dy = x[i] - x[j], y[i] - y[j]
+        d = math.sqrt(dx * dx + dy * dy)
+        nx, ny = dx / d, dy / d
+        e = fp[5]
+        if t - t_last[i] < tc or t - t_last[j] < tc:
+            e = 1.0
+            counts[3] += 1.0
+        k1t, k1r = _kinetic(vx[i], vy[i], w[i], m, inertia)
+        k2t, k2r = _kinetic(vx[j], vy[j], w[j], m, inertia)
+        out = collide_pair(vx[i], vy[i], w[i], vx[j], vy[j], w[j], nx, ny, e, fp[6], fp[7],
+                           q, a, ip[0])  # fmt: skip
+        new = (out[0], out[1], out[2], out[3], out[4], out[5])
+        l1t, l1r = _kinetic(out[0], out[1], out[2], m, inertia)
+        l2t, l2r = _kinetic(out[3], out[4], out[5], m, inertia)
+        budget[6] += l1t + l2t - k1t - k2t
+        budget[7] += l1r + l2r - k1r - k2r
+        counts[2] += 1.0
+        t_last[j] = t
+        xj, yj = x[j], y[j]
+        old = (vx[i], vy[i], w[i], vx[j], vy[j], w[j])
+        vx[j], vy[j], w[j] = out[3], out[4], out[5]
+    else:
+        vwall = fp[12] * fp[13] * math.cos(fp[13] * t)
+        if j == -1:
+            nx, ny, alpha, rule, slot = 0.0, 1.0, fp[8], ip[1], 0
+        elif j == -2:
+            nx, ny, alpha, rule, slot = 0.0, -1.0, fp[8], ip[1], 2
+        elif j == -3:
+            nx, ny, alpha, rule, slot = 1.0, 0.0, fp[9], ip[2], 4
+        else:
+            nx, ny, alpha, rule, slot = -1.0, 0.0, fp[9], ip[2], 4
+        if t - t_last[i] < tc:
+            alpha = 1.0
+            counts[3] += 1.0
+        k1t, k1r = _kinetic(vx[i], vy[i], w[i], m, inertia)
+        out3 = collide_wall(vx[i], vy[i], w[i], 0.0, vwall, nx, ny, alpha, fp[10], fp[11], q, a,
+                            rule)  # fmt: skip
+        ux, uy = out3[0], out3[1]
+        un = ux * nx + (uy - vwall) * ny  # leaving speed relative to the wall
+        if un < fp[15]:
+            ux += (fp[15] - un) * nx
+            uy += (fp[15] - un) * ny
+            counts[4] += 1.0
+        new = (ux, uy, out3[2], 0.0, 0.0, 0.0)
+        l1t, l1r = _kinetic(ux, uy, out3[2], m, inertia)
+        budget[slot] += l1t - k1t
+        budget[slot + 1] += l1r - k1r
+        if slot == 4:
+            counts[5] += 1.0
+        elif j == -1:
+            counts[0] += 1.0
+        else:
+            counts[1] += 1.0
+        xj, yj = 0.0, 0.0
+        old = (vx[i], vy[i], w[i], 0.0, 0.0, 0.0)
+    if ip[8]:
+        r = int(n_log[0])
+        if r < log.shape[0]:
+            log[r, 0], log[r, 1], log[r, 2] = t, i, j
+            log[r, 3], log[r, 4], log[r, 5], log[r, 6] = x[i], y[i], xj, yj
+            for c in range(6):
+                log[r, 7 + c] = old[c]
+                log[r, 13 + c] = new[c]
+            n_log[0] += 1
+        else:
+            n_log[1] += 1
+    vx[i], vy[i], w[i] = new[0], new[1], new[2]
+    t_last[i] = t
+
+
+@njit(cache=True)
+def advance(x, y, vx, vy, w, ang, t_last, t0, frame0, frame_stop, max_events, fp, ip,
+            bins, cold, cold_cell, hist, hot, exact, budget, counts, check,
+            fr_t, fr_x, fr_y, fr_ang, fr_vx, fr_vy, fr_w, fr_wall, log, n_log):  # fmt: skip
+    """Run the events from time ``t0`` up to the frame time ``frame_stop / fps`` (or
+    ``max_events`` events), sampling the frames ``frame0 <= f < frame_stop`` at ``f / fps``.
+
+    The state arrays and the tallies are updated in place.  Returns ``(t, frame, events)``.
+    """
+    n = x.shape[0]
+    fps = fp[19]
+    t_stop = frame_stop / fps
+    sample, record, check_on = ip[5], ip[6], ip[7]
+    nt = np.empty(n)
+    npart = np.empty(n, np.int64)
+    t = t0
+    for i in range(n):
+        nt[i], npart[i] = _predict(i, x, y, vx, vy, t, fp)
+    sigma = 2.0 * fp[2]
+    f = frame0
+    n_ev = 0
+    while True:
+        i = 0
+        for k in range(1, n):
+            if nt[k] < nt[i]:
+                i = k
+        tev = nt[i]
+        while f < frame_stop:
+            tf = f / fps
+            if tf > tev:
+                break
+            if sample:
+                _sample(tf, t, x, y, vx, vy, w, ang, fp, ip, bins, cold, cold_cell, hist, hot)
+            if record:
+                r = f - frame0
+                dt = tf - t
+                fr_t[r] = tf
+                fr_wall[r] = fp[12] * math.sin(fp[13] * tf)
+                for p in range(n):
+                    fr_x[r, p] = x[p] + vx[p] * dt
+                    fr_y[r, p] = y[p] + vy[p] * dt
+                    fr_ang[r, p] = ang[p] + w[p] * dt
+                    fr_vx[r, p] = vx[p]
+                    fr_vy[r, p] = vy[p]
+                    fr_w[r, p] = w[p]
+            f += 1
+        if n_ev >= max_events:
+            break
+        if tev > t_stop:
+            _drift(t_stop - t, x, y, vx, vy, w, ang, fp, exact, sample)
+            t = t_stop
+            break
+        _drift(tev - t, x, y, vx, vy, w, ang, fp, exact, sample)
+        t = tev
+        j = npart[i]
+        _collide(i, j, t, x, y, vx, vy, w, t_last, fp, ip, budget, counts, log, n_log)
+        n_ev += 1
+        if check_on:
+            _check_gaps(x, y, t, fp, check)
+        nt[i], npart[i] = _predict(i, x, y, vx, vy, t, fp)
+        if j >= 0:
+            nt[j], npart[j] = _predict(j, x, y, vx, vy, t, fp)
+        for k in range(n):
+            if k == i or k == j:
+                continue
+            if npart[k] == i or npart[k] == j:
+                nt[k], npart[k] = _predict(k, x, y, vx, vy, t, fp)
+                continue
+            tau = pair_collision_time(x[k] - x[i], y[k] - y[i], vx[k] - vx[i], vy[k] - vy[i],
+                                      sigma)  # fmt: skip
+            if t + tau < nt[k]:
+                nt[k], npart[k] = t + tau, i
+            if j >= 0:
+                tau = pair_collision_time(x[k] - x[j], y[k] - y[j], vx[k] - vx[j],
+                                          vy[k] - vy[j], sigma)  # fmt: skip
+                if t + tau < nt[k]:
+                    nt[k], npart[k] = t + tau, j
+    counts[6] += n_ev
+    return t, f, n_ev

@@ -1,0 +1,478 @@
+"""Exact event-driven MD of the paper's vibrated cell with its real N = 12 or 24 disks.
+
+Geometry (lab frame, SI units): disks of radius ``a`` in ``0 <= x <= d_h`` between fixed side
+walls; the bottom wall at ``y = A sin(omega t)``, the top wall at ``d_v + A sin(omega t)``
+(``y`` measured from the bottom wall's mean position); the side walls move along ``y`` with
+the cell.  No gravity.  Disks fly straight and rotate freely (``theta += omega_i dt``)
+between collisions, which are applied exactly at contact with the rules of
+:func:`granmf.collide` (pairs) and :func:`granmf.wall_collision` (walls of infinite mass,
+normal restitution relative to the moving wall; smooth or Walton-rough).
+
+Inelastic collapse (a disk riding the accelerating wall, or trapped between a wall and a
+disk) is regularised with the TC model of Luding & McNamara (Granular Matter 1, 113, 1998):
+a collision of a disk whose previous collision is less than ``t_contact`` ago is elastic in
+the normal direction (``e``, ``alpha`` -> 1; tangential rule unchanged).  A disk that leaves
+a wall slower than ``u_floor`` relative to it (only possible at vanishing relative speed, by
+rounding) leaves at ``u_floor``.  Both are counted (``rates``) and documented in
+``docs/edmd.md`` with their (negligible) effect on the ratios.
+
+Measurements as the paper's camera: frames at ``fps`` (900/s), lab-frame velocities,
+cold zone ``H_H <= y <= d_v - H_H`` from the walls' *mean* positions, ``T_x = m<v_x^2>``,
+``T_y = m<v_y^2>``, ``T_rot = I<omega^2>``, profiles in the cell frame (as the DSMC),
+``N_H``, the energy budget of every wall and of the pair collisions (translational and
+rotational), jackknife errors over batches; plus the exact time-weighted cold-zone averages.
+
+Reference: Grasselli, Bossis & Morini (Table 1, Figs. 8-11); Luding & McNamara (1998).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+
+from ..collision import RULES
+from ..dsmc.cell import CROSSING_NORMS, WALL_RULES, VibratedCellResult, analyse_tallies
+from ..params import ParameterError, check_range
+from .results import CellFrames, EDMDCellResult, batch_ratios
+
+__all__ = [
+    "CellFrames",
+    "CellParams",
+    "CellState",
+    "EDMDCellResult",
+    "cell_params",
+    "init",
+    "max_disks",
+    "run_cell",
+    "run_table1_case",
+    "step",
+]
+
+
+class CellState(NamedTuple):
+    """State of the cell: per-disk arrays (lab frame; m, m/s, rad, rad/s, s) and the common
+    time ``t`` (s, 0-d array) and next frame index ``frame`` (0-d int64 array)."""
+
+    x: np.ndarray
+    y: np.ndarray
+    vx: np.ndarray
+    vy: np.ndarray
+    w: np.ndarray
+    angle: np.ndarray
+    t_last: np.ndarray
+    t: np.ndarray
+    frame: np.ndarray
+
+
+@dataclass(frozen=True)
+class CellParams:
+    """Compiled-kernel parameters (:func:`cell_params`): ``fp`` float and ``ip`` integer
+    vectors (see ``granmf.edmd._engine.FP``/``IP``) and the options as a dict."""
+
+    fp: np.ndarray = field(repr=False)
+    ip: np.ndarray = field(repr=False)
+    options: dict
+
+    @property
+    def fps(self) -> float:
+        return float(self.options["fps"])
+
+
+def _check_int(name, value, lo):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < lo:
+        raise ParameterError(name, value, f"integers >= {lo}")
+    return int(value)
+
+
+def max_disks(cell) -> int:
+    """Number of disks of the cell's diameter that fit on a hexagonal lattice in the cell."""
+    s = cell.diameter * (1 + 1e-9)
+    a = cell.diameter / 2
+    rows = math.floor((cell.height - 2 * a) / (s * math.sqrt(3) / 2) * (1 + 1e-12)) + 1
+    even = math.floor((cell.width - 2 * a) / s * (1 + 1e-12)) + 1
+    odd = math.floor((cell.width - 3 * a) / s * (1 + 1e-12)) + 1 if cell.width >= 3 * a else 0
+    return (rows + 1) // 2 * even + rows // 2 * odd
+
+
+def cell_params(
+    cell,
+    amplitude: float,
+    frequency: float,
+    *,
+    fps: float = 900.0,
+    rule: str = "walton",
+    wall: str = "smooth",
+    side_wall: str | None = None,
+    wall_restitution: float | None = None,
+    side_restitution: float | None = None,
+    wall_beta0: float | None = None,
+    wall_mu: float | None = None,
+    t_contact: float | None = None,
+    u_floor: float | None = None,
+    hot_layer: float | None = None,
+    n_bins: int = 34,
+    n_hist: int = 60,
+    sample: bool = True,
+    check: bool = False,
+) -> CellParams:
+    """Validated parameters of the event loop.
+
+    ``wall``/``side_wall``: tangential rule of the vibrating/side walls (``"smooth"`` or
+    ``"rough"``: Walton with ``wall_beta0``, ``wall_mu``, default the disks'); normal
+    restitutions ``wall_restitution``/``side_restitution`` (default ``cell.wall_restitution``,
+    the paper's alpha = 0.71).  ``t_contact`` (s): TC-model time, default ``1e-3/frequency``;
+    ``u_floor`` (m/s): least leaving speed from a wall, default ``1e-5 A omega``.
+    ``sample``: tally frames and exact averages; ``check``: track the least pair and wall gap.
+    """
+    check_range("amplitude", amplitude, 0.0, math.inf, hi_open=True)
+    check_range("frequency", frequency, 0.0, math.inf, hi_open=True)
+    check_range("fps", fps, 0.0, math.inf, lo_open=True, hi_open=True)
+    side_wall = wall if side_wall is None else side_wall
+    for name, value in (("wall", wall), ("side_wall", side_wall)):
+        if value not in WALL_RULES:
+            raise ParameterError(name, value, "{" + ", ".join(WALL_RULES) + "}")
+    if rule not in RULES:
+        raise ParameterError("rule", rule, "{" + ", ".join(RULES) + "}")
+    alpha = cell.wall_restitution if wall_restitution is None else wall_restitution
+    alpha_side = cell.wall_restitution if side_restitution is None else side_restitution
+    check_range("wall_restitution", alpha, 0.0, 1.0)
+    check_range("side_restitution", alpha_side, 0.0, 1.0)
+    wall_beta0 = cell.beta0 if wall_beta0 is None else wall_beta0
+    wall_mu = cell.mu if wall_mu is None else wall_mu
+    check_range("wall_beta0", wall_beta0, -1.0, 1.0)
+    check_range("wall_mu", wall_mu, 0.0, math.inf, allow_inf=True)
+    if t_contact is None:
+        t_contact = 1e-3 / frequency if frequency > 0 else 0.0
+    check_range("t_contact", t_contact, 0.0, math.inf, hi_open=True)
+    omega = 2 * math.pi * frequency
+    a_omega = amplitude * omega
+    u_floor = 1e-5 * a_omega if u_floor is None else u_floor
+    check_range("u_floor", u_floor, 0.0, math.inf, hi_open=True)
+    hot_layer = cell.hot_layer if hot_layer is None else hot_layer
+    check_range("hot_layer", hot_layer, 0.0, cell.height / 2, lo_open=True, hi_open=True)
+    n_bins = _check_int("n_bins", n_bins, 4)
+    n_hist = _check_int("n_hist", n_hist, 4)
+    if cell.n_particles > max_disks(cell):
+        raise ParameterError("n_particles", cell.n_particles,
+                             f"[1, {max_disks(cell)}] (disks that fit in the cell)")  # fmt: skip
+    from ._collide import RULE_CODES, WALL_CODES
+    from ._engine import FP, IP
+
+    v_scale = a_omega if a_omega > 0 else 1.0
+    fvals = {
+        "width": cell.width, "height": cell.height, "radius": cell.radius, "mass": cell.mass,
+        "q": cell.q, "e": cell.restitution, "beta0": cell.beta0, "mu": cell.mu,
+        "alpha": alpha, "alpha_side": alpha_side, "wall_beta0": wall_beta0,
+        "wall_mu": wall_mu, "amp": amplitude, "omega": omega, "t_contact": t_contact,
+        "u_floor": u_floor, "hot_layer": hot_layer, "v_range": 4.0 * v_scale,
+        "w_range": 2.0 * v_scale / cell.radius, "fps": fps,
+    }  # fmt: skip
+    ivals = {
+        "rule": RULE_CODES[rule], "wall_rule": WALL_CODES[wall],
+        "side_rule": WALL_CODES[side_wall], "n_bins": n_bins, "n_hist": n_hist,
+        "sample": int(bool(sample)), "record": 0, "check": int(bool(check)), "log": 0,
+    }  # fmt: skip
+    fp = np.array([fvals[k] for k in FP], float)
+    ip = np.array([ivals[k] for k in IP], np.int64)
+    options = {
+        "cell": cell.as_dict(), "amplitude": amplitude, "frequency": frequency,
+        "a_omega": a_omega, "fps": fps, "rule": rule, "wall": wall, "side_wall": side_wall,
+        "wall_restitution": alpha, "side_restitution": alpha_side, "wall_beta0": wall_beta0,
+        "wall_mu": wall_mu, "t_contact": t_contact, "u_floor": u_floor,
+        "hot_layer": hot_layer, "n_bins": n_bins, "n_hist": n_hist,
+    }  # fmt: skip
+    return CellParams(fp=fp, ip=ip, options=options)
+
+
+def init(cell, amplitude: float, frequency: float, seed, *, v_rms: float | None = None):
+    """Random initial :class:`CellState` at ``t = 0`` (``np.random.default_rng(seed)``).
+
+    Positions: random sequential insertion without overlap (a hexagonal lattice if that
+    fails); velocities Gaussian with ``v_rms`` per component (default ``A omega / 2``),
+    ``omega_i`` Gaussian with rms ``0.3 v_rms / a``, orientations uniform.
+    """
+    n = cell.n_particles
+    if n > max_disks(cell):
+        raise ParameterError("n_particles", n, f"[1, {max_disks(cell)}] (disks that fit)")
+    a = cell.radius
+    if v_rms is None:
+        v_rms = 0.5 * amplitude * 2 * math.pi * frequency
+    check_range("v_rms", v_rms, 0.0, math.inf, lo_open=True, hi_open=True)
+    rng = np.random.default_rng(seed)
+    margin = 1e-9 * cell.diameter
+    lo_x, hi_x = a + margin, cell.width - a - margin
+    lo_y, hi_y = a + margin, cell.height - a - margin
+    sig2 = (cell.diameter * (1 + 1e-8)) ** 2
+    pos = np.empty((0, 2))
+    for _ in range(2000 * n):
+        if len(pos) == n:
+            break
+        p = rng.uniform((lo_x, lo_y), (hi_x, hi_y))
+        if len(pos) == 0 or np.min(np.sum((pos - p) ** 2, axis=1)) > sig2:
+            pos = np.vstack([pos, p])
+    if len(pos) < n:  # dense: hexagonal lattice sites in random order
+        s = cell.diameter * (1 + 1e-9)
+        h = s * math.sqrt(3) / 2
+        sites = [(lo_x + (s / 2 if r % 2 else 0.0) + c * s, lo_y + r * h)
+                 for r in range(n + 1) for c in range(n + 1)]  # fmt: skip
+        sites = np.array([p for p in sites if p[0] <= hi_x and p[1] <= hi_y])
+        pos = sites[rng.permutation(len(sites))[:n]]
+    v = v_rms * rng.standard_normal((n, 2))
+    w = 0.3 * v_rms / a * rng.standard_normal(n)
+    angle = rng.uniform(0.0, 2 * math.pi, n)
+    return CellState(
+        x=pos[:, 0].copy(), y=pos[:, 1].copy(), vx=v[:, 0].copy(), vy=v[:, 1].copy(), w=w,
+        angle=angle, t_last=np.full(n, -np.inf), t=np.array(0.0), frame=np.array(0, np.int64),
+    )  # fmt: skip
+
+
+def _tallies(n_bins, n_hist):
+    return {
+        "bins": np.zeros((n_bins, 5)), "cold": np.zeros(4), "cold_cell": np.zeros(4),
+        "hist": np.zeros((3, n_hist)), "hot": np.zeros(1), "exact": np.zeros(4),
+        "budget": np.zeros(8), "counts": np.zeros(7), "check": np.full(2, np.inf),
+    }  # fmt: skip
+
+
+def step(params: CellParams, state: CellState, n_frames: int, *, max_events=None,
+         record: bool = False, log_capacity: int = 0):  # fmt: skip
+    """Advance ``state`` by ``n_frames`` camera frames (to time ``(frame + n_frames)/fps``),
+    or by ``max_events`` events if that comes first.  Pure: returns ``(state, out)``.
+
+    ``out``: the tallies of the frames and events (``bins`` (n_bins, 5): count, sums of
+    ``v_x^2, v_y^2, omega^2, |v_y|`` per cell-frame y bin; ``cold``/``cold_cell``: count and
+    the same sums in the lab-/cell-frame cold zone; ``hist``; ``hot``: samples in the hot
+    layers; ``exact``: time and time integrals of ``v_x^2, v_y^2, omega^2`` in the lab cold
+    zone; ``budget`` (J): kinetic-energy change by bottom, top, side walls and pairs,
+    translational and rotational; ``counts``: bottom, top, pair, TC-elastic, floored, side,
+    events; ``check``: least pair gap ``d/sigma - 1`` and wall gap / sigma; ``e_kin``), with
+    ``record``: the frames (``t``, ``x``, ``y``, ``angle``, ``vx``, ``vy``, ``w``,
+    ``wall_y``) and with ``log_capacity > 0`` the first collisions (``log``, ``n_log``).
+    """
+    from ._engine import advance
+
+    n_frames = _check_int("n_frames", n_frames, 0)
+    max_events = np.iinfo(np.int64).max if max_events is None else int(max_events)
+    n = state.x.shape[0]
+    ip = params.ip.copy()
+    ip[6] = int(bool(record))
+    ip[8] = int(log_capacity > 0)
+    s = {k: np.array(v, dtype=float) for k, v in state._asdict().items() if k != "frame"}
+    out = _tallies(int(ip[3]), int(ip[4]))
+    nf = n_frames if record else 0
+    fr = {k: np.zeros((nf, n)) for k in ("x", "y", "angle", "vx", "vy", "w")}
+    fr.update(t=np.zeros(nf), wall_y=np.zeros(nf))
+    log = np.zeros((max(int(log_capacity), 0), 19))
+    n_log = np.zeros(2)
+    frame0 = int(state.frame)
+    t, f, _ = advance(
+        s["x"], s["y"], s["vx"], s["vy"], s["w"], s["angle"], s["t_last"], float(s["t"]),
+        frame0, frame0 + n_frames, max_events, params.fp, ip, out["bins"], out["cold"],
+        out["cold_cell"], out["hist"], out["hot"], out["exact"], out["budget"],
+        out["counts"], out["check"], fr["t"], fr["x"], fr["y"], fr["angle"], fr["vx"],
+        fr["vy"], fr["w"], fr["wall_y"], log, n_log,
+    )  # fmt: skip
+    m, a, q = params.fp[3], params.fp[2], params.fp[4]
+    out["e_kin"] = np.array(0.5 * m * np.sum(s["vx"] ** 2 + s["vy"] ** 2)
+                            + 0.5 * q * m * a * a * np.sum(s["w"] ** 2))  # fmt: skip
+    if record:
+        out.update({"frame_" + k: v for k, v in fr.items()})
+    if log_capacity > 0:
+        out["log"], out["n_log"] = log, n_log
+    new = CellState(**{k: v for k, v in s.items() if k not in ("t",)}, t=np.array(t),
+                    frame=np.array(f, np.int64))  # fmt: skip
+    return new, out
+
+
+# --------------------------------------------------------------------------- driver
+
+
+def run_cell(
+    cell,
+    amplitude: float,
+    frequency: float,
+    *,
+    duration: float,
+    transient: float = 10.0,
+    seed=0,
+    fps: float = 900.0,
+    rule: str = "walton",
+    wall: str = "smooth",
+    side_wall: str | None = None,
+    wall_restitution: float | None = None,
+    side_restitution: float | None = None,
+    wall_beta0: float | None = None,
+    wall_mu: float | None = None,
+    t_contact: float | None = None,
+    u_floor: float | None = None,
+    hot_layer: float | None = None,
+    n_bins: int = 34,
+    n_hist: int = 60,
+    n_batches: int = 10,
+    chunk_time: float = 10.0,
+    crossing_norm: str = "max",
+    v_rms: float | None = None,
+    record_frames: bool = False,
+    record_collisions: bool = False,
+    checkpoint=None,
+    progress=None,
+    desc: str | None = None,
+) -> EDMDCellResult:
+    """Event-driven MD of the vibrated cell, measured as the paper's camera.
+
+    ``cell``: a :class:`granmf.experiment.Cell`; ``amplitude`` A (m) and ``frequency`` nu
+    (Hz) of the wall motion ``A sin(2 pi nu t)``; ``duration`` measured and ``transient``
+    discarded times (s), rounded up to whole chunks of whole frames (``chunk_time`` s at
+    most; ``n_batches`` >= 2 equal batches for the error bars); ``seed`` for
+    ``np.random.default_rng`` (same seed, same numbers); ``fps`` (1/s) the camera rate.
+    Wall and collapse options as :func:`cell_params`; ``v_rms`` as :func:`init`.
+    ``record_frames``: keep every frame of the measured time (``result.frames``, about
+    ``1.3 MB`` per second at 900 fps and N = 24); ``record_collisions``: also the pair
+    collisions ``(t, i, j)``.  ``checkpoint``/``progress``/``desc``: as
+    :func:`granmf.dsmc.run_chunked` (resumable, atomic, Ctrl-C keeps the finished chunks).
+
+    Returns an :class:`EDMDCellResult` (a :class:`~granmf.dsmc.cell.VibratedCellResult`).
+    """
+    from ..dsmc import run_chunked
+
+    check_range("amplitude", amplitude, 0.0, math.inf, lo_open=True, hi_open=True)
+    check_range("frequency", frequency, 0.0, math.inf, lo_open=True, hi_open=True)
+    check_range("duration", duration, 0.0, math.inf, lo_open=True, hi_open=True)
+    check_range("transient", transient, 0.0, math.inf, hi_open=True)
+    check_range("chunk_time", chunk_time, 0.0, math.inf, lo_open=True, hi_open=True)
+    n_batches = _check_int("n_batches", n_batches, 2)
+    if crossing_norm not in CROSSING_NORMS:
+        raise ParameterError("crossing_norm", crossing_norm, "{" + ", ".join(CROSSING_NORMS) + "}")
+    params = cell_params(
+        cell, amplitude, frequency, fps=fps, rule=rule, wall=wall, side_wall=side_wall,
+        wall_restitution=wall_restitution, side_restitution=side_restitution,
+        wall_beta0=wall_beta0, wall_mu=wall_mu, t_contact=t_contact, u_floor=u_floor,
+        hot_layer=hot_layer, n_bins=n_bins, n_hist=n_hist,
+    )  # fmt: skip
+    state = init(cell, amplitude, frequency, seed, v_rms=v_rms)
+    batch_time = duration / n_batches
+    per_batch = math.ceil(batch_time / chunk_time - 1e-9)
+    fpc = max(1, round(batch_time / per_batch * fps))
+    n_transient = math.ceil(transient * fps / fpc - 1e-9)
+    n_measure = n_batches * per_batch
+    n = cell.n_particles
+    cap = 64 + int(400 * n * fpc / fps) if record_collisions else 0
+    fp = params.fp
+    mass, a = cell.mass, cell.radius
+    inertia = cell.inertia
+    e_start = float(0.5 * mass * np.sum(state.vx**2 + state.vy**2)
+                    + 0.5 * inertia * np.sum(state.w**2))  # fmt: skip
+
+    def chunk(s, i):
+        s, out = step(params, s, fpc, record=record_frames, log_capacity=cap)
+        b = out["budget"]
+        out["energy"] = np.array([b[:4].sum(), b[4] + b[5], b[6] + b[7]])
+        out["hot"] = out["hot"][0]
+        return s, out
+
+    meta = {
+        **params.options, "seed": _seed_json(seed), "duration": n_measure * fpc / fps,
+        "transient": n_transient * fpc / fps, "n_batches": n_batches, "steps_per_chunk": fpc,
+        "frames_per_chunk": fpc, "chunk_time": fpc / fps, "crossing_norm": crossing_norm,
+        "v_rms": v_rms, "record_frames": bool(record_frames),
+        "record_collisions": bool(record_collisions), "method": "edmd",
+    }  # fmt: skip
+    res = run_chunked(chunk, state, n_transient + n_measure, checkpoint=checkpoint, meta=meta,
+                      progress=progress, desc=desc)  # fmt: skip
+    done = res.completed - n_transient
+    if done < 2:
+        if res.interrupted:
+            raise KeyboardInterrupt
+        raise ParameterError("duration", duration, "long enough for two measured chunks")
+    out = res.outputs
+    par = {
+        "weight": 1.0, "mass": mass, "inertia": inertia, "radius": a, "height": cell.height,
+        "width": cell.width, "dt": 1.0 / fps, "v_range": fp[17], "w_range": fp[18],
+    }  # fmt: skip
+    base = analyse_tallies(out, n_transient, done, par, meta, e_start, res.interrupted)
+    nb = base.params["n_batches"]
+    per = done // n_batches if done >= n_batches else max(1, done // nb)
+    use = slice(n_transient, n_transient + nb * per)
+
+    def batched(x):
+        x = np.asarray(x[use], float)
+        return x.reshape(nb, per, *x.shape[1:]).sum(axis=1)
+
+    t_batch = per * fpc / fps
+    energy = dict(base.energy)
+    budget = batched(out["budget"]) / t_batch
+    for name, cols in (("injected_bottom", [0, 1]), ("injected_top", [2, 3]),
+                       ("injected_tr", [0, 2]), ("injected_rot", [1, 3]),
+                       ("lateral_tr", [4]), ("lateral_rot", [5]),
+                       ("collisions_tr", [6]), ("collisions_rot", [7])):  # fmt: skip
+        p = budget[:, cols].sum(axis=1)
+        energy[name], energy[name + "_err"] = float(p.mean()), float(p.std(ddof=1) / math.sqrt(nb))
+    counts = out["counts"][use].sum(axis=0)
+    t_total = nb * t_batch
+    rates = {
+        "collisions": float(2 * counts[2] / n / t_total),
+        "wall_hits": float((counts[0] + counts[1]) / n / t_total),
+        "side_hits": float(counts[5] / n / t_total),
+        "events": float(counts[6] / t_total),
+        "tc_elastic": int(counts[3]),
+        "floored": int(counts[4]),
+    }
+    frames = None
+    if record_frames:
+        frames = _frames(out, use, n, record_collisions)
+    return EDMDCellResult(
+        **{k: getattr(base, k) for k in VibratedCellResult.__dataclass_fields__
+           if k not in ("energy", "rates")},
+        energy=energy, rates=rates,
+        exact=batch_ratios(batched(out["exact"]), mass, inertia),
+        cold_cell_frame=batch_ratios(batched(out["cold_cell"]), mass, inertia),
+        frames=frames,
+    )  # fmt: skip
+
+
+def _frames(out, use, n, with_collisions):
+    def cat(name):
+        x = np.asarray(out["frame_" + name][use])
+        return x.reshape(-1, *x.shape[2:])
+
+    collisions = None
+    if with_collisions:
+        logs, n_log = out["log"][use], out["n_log"][use]
+        if n_log[:, 1].sum() > 0:
+            warnings.warn(f"{int(n_log[:, 1].sum())} collisions not logged (buffer full)",
+                          RuntimeWarning, stacklevel=3)  # fmt: skip
+        rows = np.concatenate([lg[: int(k)] for lg, k in zip(logs, n_log[:, 0], strict=True)])
+        rows = rows[rows[:, 2] >= 0]
+        collisions = rows[:, :3]
+    return CellFrames(
+        t=cat("t"),
+        x=cat("x"),
+        y=cat("y"),
+        angle=cat("angle"),
+        vx=cat("vx"),
+        vy=cat("vy"),
+        w=cat("w"),
+        wall_y=cat("wall_y"),
+        collisions=collisions,
+    )
+
+
+def _seed_json(seed):
+    if seed is None or isinstance(seed, (int, np.integer)):
+        return None if seed is None else int(seed)
+    return np.asarray(seed).ravel().tolist()
+
+
+def run_table1_case(case, seed=0, **kwargs) -> EDMDCellResult:
+    """:func:`run_cell` for one :class:`granmf.experiment.Table1Run` (its cell, A, nu);
+    ``duration`` defaults to 1000 s."""
+    kwargs.setdefault("duration", 1000.0)
+    return run_cell(case.cell, case.amplitude, case.frequency, seed=seed, **kwargs)
+
+
+#: the name under which :func:`run_cell` is exported at the top level (``granmf.run_edmd_cell``)
+run_edmd_cell = run_cell

@@ -1,0 +1,94 @@
+"""Results of the event-driven cell: camera frames and :class:`EDMDCellResult`."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..dsmc.cell import VibratedCellResult
+from ..params import ParameterError
+
+__all__ = ["CellFrames", "EDMDCellResult", "batch_ratios"]
+
+
+@dataclass(frozen=True)
+class CellFrames:
+    """Camera frames of a run (lab frame, ``y`` from the bottom wall's mean position).
+
+    ``t`` (n_f,) s; ``x``, ``y`` (n_f, N) m; ``angle`` (n_f, N) unwrapped rad; ``vx``,
+    ``vy`` (m/s), ``w`` (rad/s) (n_f, N); ``wall_y`` (n_f,) m = ``A sin(omega t)``;
+    ``collisions``: the pair collisions ``(time, i, j)`` as an (n_c, 3) array (or ``None``).
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    angle: np.ndarray
+    vx: np.ndarray
+    vy: np.ndarray
+    w: np.ndarray
+    wall_y: np.ndarray
+    collisions: np.ndarray | None = None
+
+    def table(self):
+        """A pandas DataFrame with columns ``frame, particle, t, x, y, angle`` (s, m, rad)."""
+        import pandas as pd
+
+        nf, n = self.x.shape
+        return pd.DataFrame({
+            "frame": np.repeat(np.arange(nf), n), "particle": np.tile(np.arange(n), nf),
+            "t": np.repeat(self.t, n), "x": self.x.ravel(), "y": self.y.ravel(),
+            "angle": self.angle.ravel(),
+        })  # fmt: skip
+
+
+@dataclass(frozen=True)
+class EDMDCellResult(VibratedCellResult):
+    """:class:`granmf.dsmc.cell.VibratedCellResult` of an EDMD run, plus
+
+    ``exact``: the exact time-weighted lab-frame cold-zone ``T_x, T_y, T_rot`` and ratios
+    (batch-means errors); ``cold_cell_frame``: the camera-frame cold zone measured from the
+    moving walls (as the DSMC); ``frames``: :class:`CellFrames` (``record_frames=True``).
+    ``rates`` (per disk and second): ``collisions``, ``wall_hits`` (vibrating walls),
+    ``side_hits``; ``events`` per second; the totals ``tc_elastic`` (TC-model elastic
+    collisions) and ``floored`` (wall departures raised to ``u_floor``).
+    """
+
+    exact: dict = field(default_factory=dict)
+    cold_cell_frame: dict = field(default_factory=dict)
+    frames: CellFrames | None = field(default=None, repr=False)
+
+    def summary(self) -> dict:
+        d = super().summary()
+        d["exact"] = self.exact
+        d["cold_cell_frame"] = self.cold_cell_frame
+        return d
+
+    def frames_table(self):
+        """:meth:`CellFrames.table` of the recorded frames."""
+        if self.frames is None:
+            raise ParameterError("record_frames", False, "True (the run recorded no frames)")
+        return self.frames.table()
+
+
+def batch_ratios(sums, mass, inertia):
+    """Cold-zone temperatures and ratios from per-batch (time, sum vx^2, vy^2, w^2), with
+    batch-means standard errors."""
+
+    def stats(c):
+        tx, ty, tr = mass * c[..., 1] / c[..., 0], mass * c[..., 2] / c[..., 0], \
+            inertia * c[..., 3] / c[..., 0]  # fmt: skip
+        return np.stack([tx, ty, tr, 0.5 * (tx + ty), ty / tx, 0.5 * (tx + ty) / tr])
+
+    with np.errstate(invalid="ignore", divide="ignore"):
+        total = stats(sums.sum(axis=0))
+        per = stats(sums)
+    nb = sums.shape[0]
+    err = per.std(axis=1, ddof=1) / math.sqrt(nb)
+    names = ("T_x", "T_y", "T_rot", "T_tr", "ratio_yx", "ratio_tr_rot")
+    out = {}
+    for k, name in enumerate(names):
+        out[name], out[name + "_err"] = float(total[k]), float(err[k])
+    return out
