@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
-from granmf import TABLE1
-from granmf.edmd import run_cell
+from granmf import TABLE1, ParameterError, paper_cell
+from granmf.edmd import cell_params, init, run_cell, step
 
 CASE = TABLE1[2]  # run 3: 24 disks, A = 3 mm, A omega = 0.283 m/s
 
@@ -45,3 +47,303 @@ def test_same_seed_same_numbers():
     r3 = run_cell(CASE.cell, CASE.amplitude, CASE.frequency, seed=12, **kw)
     assert r1.summary() == r2.summary()
     assert r1.cold["T_y"] != r3.cold["T_y"]
+
+
+# --------------------------------------------------------------------------- conservation
+
+
+def _energy(cell, s):
+    return 0.5 * cell.mass * np.sum(s.vx**2 + s.vy**2) + 0.5 * cell.inertia * np.sum(s.w**2)
+
+
+@pytest.mark.parametrize(
+    ("beta0", "rule", "wall"), [(-1.0, "constant", "smooth"), (1.0, "constant", "rough")]
+)
+def test_elastic_static_walls_conserve_energy(beta0, rule, wall):
+    """e = 1, beta = -1 (smooth) or +1 (perfectly rough, rough walls too), A = 0: the kinetic
+    energy is conserved to 1e-10 relative over 1e6 events, and no disk ever overlaps."""
+    cell = paper_cell(24, restitution=1.0, beta0=beta0, mu=0.0, wall_restitution=1.0)
+    p = cell_params(cell, 0.0, 0.0, fps=1.0, rule=rule, wall=wall, wall_beta0=beta0,
+                    wall_mu=math.inf, sample=False, check=True)  # fmt: skip
+    s = init(cell, 0.0, 0.0, 5, v_rms=1.0)
+    e0 = _energy(cell, s)
+    s1, out = step(p, s, 10**9, max_events=10**6)
+    assert out["counts"][6] == 10**6
+    assert min(out["counts"][[0, 1, 2, 5]]) > 1000  # every kind of collision happened
+    assert abs(_energy(cell, s1) / e0 - 1) < 1e-10
+    assert out["check"][0] >= -1e-9 and out["check"][1] >= -1e-9
+    if beta0 == 1.0:  # energy really moves between translation and rotation
+        assert abs(np.sum(s1.w**2) / np.sum(s.w**2) - 1) > 0.1
+
+
+@pytest.fixture(scope="module")
+def collision_log():
+    """Vibrated run 3 with Walton pairs and rough walls; every event logged."""
+    p = cell_params(CASE.cell, CASE.amplitude, CASE.frequency, wall="rough", check=True)
+    s = init(CASE.cell, CASE.amplitude, CASE.frequency, 8)
+    s, out = step(p, s, 900 * 30, log_capacity=40000)
+    n_log = int(out["n_log"][0])
+    assert out["n_log"][1] == 0 and n_log > 5000
+    return out, out["log"][:n_log]
+
+
+def test_no_overlap_vibrated(collision_log):
+    out, _ = collision_log
+    assert out["check"][0] >= -1e-9 and out["check"][1] >= -1e-9
+
+
+def test_pair_collisions_conserve_momentum_and_angular_momentum(collision_log):
+    _, log = collision_log
+    cell = CASE.cell
+    m, a, inertia = cell.mass, cell.radius, cell.inertia
+    pairs = log[log[:, 2] >= 0]
+    r = pairs[:, 3:5] - pairs[:, 5:7]
+    d = np.hypot(r[:, 0], r[:, 1])
+    np.testing.assert_allclose(d, 2 * a, rtol=1e-9)  # at contact
+    n = r / d[:, None]
+    v1, v2, v1p, v2p = pairs[:, 7:9], pairs[:, 10:12], pairs[:, 13:15], pairs[:, 16:18]
+    w1, w2, w1p, w2p = pairs[:, 9], pairs[:, 12], pairs[:, 15], pairs[:, 18]
+    scale = np.max(np.abs(v1)) + np.max(np.abs(v2))
+    np.testing.assert_allclose(v1 + v2, v1p + v2p, rtol=0, atol=1e-13 * scale)
+
+    def ang(v1, v2, w1, w2):  # about the contact point: r1 - c = a n, r2 - c = -a n
+        cross = n[:, 0] * (v1[:, 1] - v2[:, 1]) - n[:, 1] * (v1[:, 0] - v2[:, 0])
+        return m * a * cross + inertia * (w1 + w2)
+
+    np.testing.assert_allclose(ang(v1, v2, w1, w2), ang(v1p, v2p, w1p, w2p), rtol=0,
+                               atol=1e-13 * m * a * scale)  # fmt: skip
+    gn = np.sum((v1 - v2) * n, axis=1)
+    gn_p = np.sum((v1p - v2p) * n, axis=1)
+    ratio = -gn_p / gn
+    tc = np.isclose(ratio, 1.0, rtol=1e-9)  # TC-model elastic collisions
+    np.testing.assert_allclose(ratio[~tc], cell.restitution, rtol=1e-9)
+    assert tc.mean() < 0.2
+
+
+def test_wall_collisions(collision_log):
+    """Angular momentum about the contact point kept; normal restitution alpha relative to
+    the moving wall (or 1 by the TC rule)."""
+    _, log = collision_log
+    cell = CASE.cell
+    m, a, inertia = cell.mass, cell.radius, cell.inertia
+    omega = 2 * math.pi * CASE.frequency
+    walls = log[log[:, 2] < 0]
+    j = walls[:, 2].astype(int)
+    normals = {-1: (0.0, 1.0), -2: (0.0, -1.0), -3: (1.0, 0.0), -4: (-1.0, 0.0)}
+    n = np.array([normals[k] for k in j])
+    vw = np.zeros((len(walls), 2))
+    vw[:, 1] = CASE.amplitude * omega * np.cos(omega * walls[:, 0])
+    v, vp = walls[:, 7:9], walls[:, 13:15]
+    un, un_p = np.sum((v - vw) * n, axis=1), np.sum((vp - vw) * n, axis=1)
+    ratio = -un_p / un
+    tc = np.isclose(ratio, 1.0, rtol=1e-9)
+    np.testing.assert_allclose(ratio[~tc], cell.wall_restitution, rtol=1e-9)
+    assert set(j) == {-1, -2, -3, -4}
+    gap = np.where(np.abs(n[:, 1]) > 0,
+                   np.where(j == -1, walls[:, 4] - a - CASE.amplitude * np.sin(omega * walls[:, 0]),
+                            cell.height + CASE.amplitude * np.sin(omega * walls[:, 0]) - a
+                            - walls[:, 4]),
+                   np.where(j == -3, walls[:, 3] - a, cell.width - a - walls[:, 3]))  # fmt: skip
+    np.testing.assert_allclose(gap, 0.0, atol=1e-12)
+
+    def ang(v, w):  # r - c = a n
+        return m * a * (n[:, 0] * v[:, 1] - n[:, 1] * v[:, 0]) + inertia * w
+
+    scale = np.max(np.abs(v))
+    np.testing.assert_allclose(ang(v, walls[:, 9]), ang(vp, walls[:, 15]), rtol=0,
+                               atol=1e-13 * m * a * scale)  # fmt: skip
+    # rough walls really acted on the spin
+    assert np.mean(np.abs(walls[:, 15] - walls[:, 9]) > 1e-9) > 0.5
+
+
+# --------------------------------------------------------------------------- wall-hit finder
+
+
+def _gap(p, u, amp, omega, phase, s):
+    return p + u * s - amp * np.sin(phase + omega * s)
+
+
+def _brute_force(p, u, amp, omega, phase, s_max, n=200_001):
+    """First sign change of the gap on a fine grid, refined by brentq (inf if none)."""
+    from scipy.optimize import brentq
+
+    s = np.linspace(0.0, s_max, n)
+    g = _gap(p, u, amp, omega, phase, s)
+    k = np.nonzero(g <= 0)[0]
+    if k.size == 0:
+        return math.inf
+    k = k[0]
+    if k == 0:
+        return 0.0
+    return brentq(lambda x: _gap(p, u, amp, omega, phase, x), s[k - 1], s[k], xtol=1e-16)
+
+
+def test_wall_hit_finder_random_cases():
+    from granmf.edmd import wall_hit_time
+
+    rng = np.random.default_rng(0)
+    found = 0
+    for _ in range(200):
+        amp = rng.uniform(1e-4, 6e-3)
+        omega = 2 * math.pi * rng.uniform(20, 80)
+        phase = rng.uniform(0, 2 * math.pi)
+        u = amp * omega * rng.uniform(-2.0, 1.5)
+        p = amp * np.sin(phase) + rng.uniform(0.0, 0.01)  # g(0) >= 0
+        s_max = 4 * 2 * math.pi / omega
+        s = wall_hit_time(p, u, amp, omega, phase, s_max)
+        ref = _brute_force(p, u, amp, omega, phase, s_max)
+        if math.isinf(ref):
+            assert math.isinf(s) or s > s_max * (1 - 1e-6)
+            continue
+        found += 1
+        assert s == pytest.approx(ref, rel=1e-9, abs=1e-13)
+    assert found > 60
+
+
+@pytest.mark.parametrize("delta", [1e-9, 1e-12, 1e-15])
+def test_wall_hit_finder_near_grazing(delta):
+    """A flight tangent to the wall's path at s0: just below it (by delta, m) is a hit
+    shortly before s0; just above it is no hit there (the next one, if any, comes later)."""
+    from granmf.edmd import wall_hit_time
+
+    rng = np.random.default_rng(1)
+    amp, omega = 3e-3, 2 * math.pi * 15.0
+    cases = 0
+    for _ in range(200):
+        theta0 = math.pi / 2 + rng.uniform(-1.0, 1.0)  # the wall decelerates: g'' > 0
+        g2 = amp * omega**2 * np.sin(theta0)  # g'' at the tangent point
+        if g2 < 0.05 * amp * omega**2:  # tangency from above needs g'' > 0
+            continue
+        s0 = rng.uniform(0.02, 0.4) / 15.0
+        phase = theta0 - omega * s0
+        u = amp * omega * np.cos(theta0)  # g'(s0) = 0
+        base = amp * np.sin(theta0) - u * s0  # g(s0) = 0 for p = base
+        width = math.sqrt(2 * delta / g2)
+        before = np.linspace(0, s0 - 100 * width, 20001)
+        if np.min(_gap(base, u, amp, omega, phase, before)) <= 1e3 * delta:
+            continue  # the flight meets the wall earlier: not a tangency case
+        cases += 1
+        s_below = wall_hit_time(base - delta, u, amp, omega, phase, 1.0)
+        assert s0 - 3 * width - 1e-12 <= s_below <= s0 + 1e-12
+        grid = np.linspace(0, s_below, 20001)
+        assert np.min(_gap(base - delta, u, amp, omega, phase, grid)) >= -delta * 1e-3 - 1e-18
+        s_above = wall_hit_time(base + delta, u, amp, omega, phase, 1.0)
+        assert s_above > s0
+    assert cases >= 10
+
+
+def test_wall_hit_finder_leaving_contact_is_no_hit():
+    from granmf.edmd import wall_hit_time
+
+    amp, omega, phase = 2e-3, 2 * math.pi * 30, 0.3
+    vwall = amp * omega * math.cos(phase)
+    # at contact and leaving: no hit now; at contact and approaching: hit at once
+    p = amp * math.sin(phase)
+    assert wall_hit_time(p, vwall + 1e-3, amp, omega, phase, 1.0) > 1e-4
+    assert wall_hit_time(p, vwall - 1e-3, amp, omega, phase, 1.0) == 0.0
+    # static wall: straight flight
+    assert wall_hit_time(0.01, -0.5, 0.0, omega, phase, 1.0) == pytest.approx(0.02)
+    assert math.isinf(wall_hit_time(0.01, 0.5, 0.0, omega, phase, 1.0))
+
+
+# --------------------------------------------------------------------------- scaling law
+
+
+def _scaled_run(lam, duration, seed, n_batches=2):
+    """Run 3 with the frequency, camera rate and TC time scaled: (A, omega) -> (A, lam omega)."""
+    return run_cell(CASE.cell, CASE.amplitude, lam * CASE.frequency, duration=duration / lam,
+                    transient=0.0, seed=seed, fps=900.0 * lam, n_batches=n_batches,
+                    chunk_time=duration / lam / n_batches, progress=False)  # fmt: skip
+
+
+@pytest.mark.parametrize(("lam", "rtol"), [(2.0, 1e-13), (1.7, 1e-6)])
+def test_scaling_law_short_run_identical(lam, rtol):
+    """(A, omega) -> (A, lam omega) with every velocity scaled by lam only rescales time: a
+    short run (before chaos amplifies rounding) gives the same ratios to rounding (exactly
+    for lam = 2, a power of two)."""
+    r1 = _scaled_run(1.0, 0.1, 4)
+    r2 = _scaled_run(lam, 0.1, 4)
+    for key in ("ratio_yx", "ratio_tr_rot"):
+        assert r2.cold[key] == pytest.approx(r1.cold[key], rel=rtol)
+    assert r2.rates["events"] == pytest.approx(lam * r1.rates["events"], rel=rtol)
+    assert r2.energy["injected"] == pytest.approx(lam**3 * r1.energy["injected"], rel=rtol)
+
+
+def test_scaling_law_long_runs_agree_statistically():
+    from helpers import assert_statistically_close
+
+    r1 = _scaled_run(1.0, 150.0, 5, n_batches=10)
+    r2 = _scaled_run(2.5, 150.0, 6, n_batches=10)
+    for key in ("ratio_yx", "ratio_tr_rot"):
+        err = math.hypot(r1.cold[key + "_err"], r2.cold[key + "_err"])
+        assert_statistically_close(r2.cold[key], r1.cold[key], err)
+
+
+# --------------------------------------------------------------------------- measurements
+
+
+def test_measurements(short_run):
+    """Energy budget closes; frame and exact time averages agree; profiles normalised."""
+    from helpers import assert_statistically_close
+
+    r = short_run
+    en = r.energy
+    assert en["closure"] < 1e-12 * en["kinetic_energy"] + 1e-18
+    assert_statistically_close(en["balance"], 0.0, en["balance_err"])
+    assert en["injected_bottom"] > 0 and en["injected_top"] > 0 and en["collisions"] < 0
+    assert en["injected_rot"] == 0.0 and en["lateral"] < 0  # smooth walls
+    assert en["collisions_tr"] + en["collisions_rot"] == pytest.approx(en["collisions"])
+    for key in ("T_x", "T_y", "T_rot"):
+        assert_statistically_close(r.exact[key], r.cold[key], r.cold[key + "_err"])
+    ok = np.isfinite(r.phi)
+    mean_phi = np.sum(r.phi[ok] * np.diff(r.y_edges)[ok]) / CASE.cell.height
+    assert mean_phi == pytest.approx(CASE.cell.area_fraction, rel=1e-9)
+    assert 0 < r.n_hot < 24 / 2 and r.cold["ratio_yx"] > 1 and r.cold["ratio_tr_rot"] > 1
+    assert r.params["method"] == "edmd" and r.rates["floored"] == 0
+
+
+def test_resume_after_interrupt_identical(tmp_path, monkeypatch):
+    """Ctrl-C in the third chunk keeps two chunks in the checkpoint; rerunning resumes and
+    gives the numbers of an uninterrupted run."""
+    import granmf.edmd.cell as edmd_cell
+
+    kw = dict(duration=4.0, transient=1.0, seed=2, n_batches=4, chunk_time=1.0, progress=False)
+    full = run_cell(CASE.cell, CASE.amplitude, CASE.frequency, **kw)
+    ckpt = tmp_path / "c.npz"
+    real_step, calls = edmd_cell.step, []
+
+    def interrupted_step(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real_step(*args, **kwargs)
+
+    monkeypatch.setattr(edmd_cell, "step", interrupted_step)
+    with pytest.raises(KeyboardInterrupt):  # fewer than two measured chunks done
+        run_cell(CASE.cell, CASE.amplitude, CASE.frequency, checkpoint=ckpt, **kw)
+    monkeypatch.setattr(edmd_cell, "step", real_step)
+    assert ckpt.exists()
+    resumed = run_cell(CASE.cell, CASE.amplitude, CASE.frequency, checkpoint=ckpt, **kw)
+    assert resumed.summary() == full.summary()
+
+
+# --------------------------------------------------------------------------- bad input
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: paper_cell(-3),
+        lambda: paper_cell(140),  # beyond close packing
+        lambda: init(paper_cell(110), 1e-3, 30.0, 0),  # below close packing, does not fit
+        lambda: cell_params(paper_cell(24), 1e-3, 30.0, wall_restitution=1.2),
+        lambda: cell_params(paper_cell(24), 1e-3, 30.0, side_restitution=-0.1),
+        lambda: cell_params(paper_cell(24), 1e-3, 30.0, fps=0.0),
+        lambda: cell_params(paper_cell(24), 1e-3, 30.0, wall="sticky"),
+        lambda: run_cell(paper_cell(24), -1e-3, 30.0, duration=1.0),
+        lambda: run_cell(paper_cell(24), 1e-3, 30.0, duration=1.0, n_batches=1),
+    ],
+)
+def test_bad_input(make):
+    with pytest.raises(ParameterError):
+        make()
