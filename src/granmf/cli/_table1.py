@@ -47,6 +47,9 @@ def add_parser(p):
     p.add_argument("--wall", choices=("smooth", "rough"), default="smooth")
     p.add_argument("--rule", choices=("walton", "walton-translational", "constant"),
                    default="walton")  # fmt: skip
+    p.add_argument("--method", choices=("dsmc", "edmd"), default="dsmc",
+                   help="DSMC (mean field) or exact event-driven MD of the N disks")  # fmt: skip
+    p.add_argument("--workers", type=int, default=1, help="edmd: parallel processes")
     p.add_argument("--out", metavar="FILE.npz", help="save results atomically; resume")
     p.add_argument("--plot", metavar="FILE.png", help="figure of the flux-balance check")
     p.add_argument(
@@ -58,6 +61,10 @@ def add_parser(p):
 
 
 def _settings(args) -> dict:
+    if args.method == "edmd":
+        from ._edmd import table1_settings
+
+        return table1_settings(args)
     s = dict(SETTINGS["quick" if args.quick else "full"])
     for name in ("n_sim", "duration", "transient"):
         value = getattr(args, name)
@@ -114,10 +121,10 @@ def run(args) -> int:
         if not 1 <= k <= len(TABLE1):
             raise ParameterError("run", k, f"[1, {len(TABLE1)}]")
     settings = _settings(args)
-    if settings["n_sim"] < 2:
+    if settings.get("n_sim", 2) < 2:
         raise ParameterError("n_sim", settings["n_sim"], "integers >= 2")
     done = _load(args.out, settings)
-    interrupted = _simulate(selected, settings, done, args.out)
+    interrupted = _simulate(selected, settings, done, args.out, args.workers)
     rows = [done[k] for k in selected if k in done]
     if not rows:
         print("granmf table1: interrupted before any run finished", file=sys.stderr)
@@ -138,8 +145,12 @@ def run(args) -> int:
     return 0
 
 
-def _simulate(selected, settings, done, out_path) -> bool:
+def _simulate(selected, settings, done, out_path, workers=1) -> bool:
     """Run the missing cases; returns True if interrupted (Ctrl-C)."""
+    if settings.get("method") == "edmd":
+        from ._edmd import simulate_table1
+
+        return simulate_table1(selected, settings, done, out_path, _row, _save, workers)
     from .._jax import jax
     from ..dsmc.cell import run_table1_case
     from ..experiment import TABLE1
@@ -206,7 +217,8 @@ def _format(out, fmt) -> str:
                         p["T_y_eq13_r"], p["T_y_eq13_re"], p["n_hot"], p["n_hot_err"]])  # fmt: skip
         return buf.getvalue()
     lines = [
-        "Table 1: cold-zone temperature ratios, DSMC (+- standard error) vs measured",
+        f"Table 1: cold-zone temperature ratios, {out['settings'].get('method', 'dsmc').upper()} "
+        "(+- standard error) vs measured",
         f"{'run':>3} {'phi':>6} {'A (mm)':>7} {'Aω (m/s)':>9} | {'Ty/Tx sim':>14} {'paper':>6} "
         f"{'dev':>6} | {'Ttr/Trot sim':>14} {'paper':>6} {'dev':>6}",
     ]

@@ -14,6 +14,7 @@ from .cell import (
     init,
     max_disks,
     run_cell,
+    run_table1,
     run_table1_case,
     step,
 )
@@ -27,6 +28,7 @@ __all__ = [
     "init",
     "max_disks",
     "run_cell",
+    "run_table1",
     "run_table1_case",
     "step",
     "wall_hit_time",

@@ -48,6 +48,7 @@ __all__ = [
     "init",
     "max_disks",
     "run_cell",
+    "run_table1",
     "run_table1_case",
     "step",
 ]
@@ -472,6 +473,60 @@ def run_table1_case(case, seed=0, **kwargs) -> EDMDCellResult:
     ``duration`` defaults to 1000 s."""
     kwargs.setdefault("duration", 1000.0)
     return run_cell(case.cell, case.amplitude, case.frequency, seed=seed, **kwargs)
+
+
+def run_table1(runs=None, *, seed=0, executor=None, checkpoint=None, on_result=None,
+               progress=None, **kwargs) -> dict:  # fmt: skip
+    """EDMD of the runs of the paper's Table 1 (numbers ``runs``, 1-10; default all).
+
+    Run ``k`` uses the seed ``[seed, k]``.  The runs are independent: with ``executor``
+    (any :class:`concurrent.futures.Executor`, e.g. a ``ProcessPoolExecutor`` or a
+    ``dask.distributed`` client's executor) they run in parallel, without their own progress
+    bars; ``None`` runs them one after the other here.  ``checkpoint(k)`` gives run ``k``'s
+    checkpoint path (or ``None``); ``on_result(k, result)`` is called here as each run
+    finishes.  Other keywords go to :func:`run_cell`.  Returns ``{k: EDMDCellResult}``;
+    Ctrl-C raises ``KeyboardInterrupt`` after the finished runs were passed to ``on_result``.
+    """
+    from ..experiment import TABLE1
+
+    runs = list(range(1, len(TABLE1) + 1)) if runs is None else [int(k) for k in runs]
+    for k in runs:
+        if not 1 <= k <= len(TABLE1):
+            raise ParameterError("run", k, f"[1, {len(TABLE1)}]")
+    ckpt = (lambda k: None) if checkpoint is None else checkpoint
+    done = {}
+
+    def finish(k, res):
+        if res.interrupted:
+            raise KeyboardInterrupt
+        done[k] = res
+        if on_result is not None:
+            on_result(k, res)
+
+    if executor is None:
+        for k in runs:
+            res = run_table1_case(TABLE1[k - 1], [seed, k], checkpoint=ckpt(k), progress=progress,
+                                  desc=f"run {k}/{len(TABLE1)}", **kwargs)  # fmt: skip
+            finish(k, res)
+        return done
+    from concurrent.futures import as_completed
+
+    from .._progress import progress_bar
+
+    futures = {
+        executor.submit(run_table1_case, TABLE1[k - 1], [seed, k], checkpoint=ckpt(k),
+                        progress=False, **kwargs): k
+        for k in runs
+    }  # fmt: skip
+    try:
+        with progress_bar(len(runs), desc="Table 1 runs", enabled=progress, unit="run") as bar:
+            for fut in as_completed(futures):
+                finish(futures[fut], fut.result())
+                bar.update(1)
+    finally:
+        for fut in futures:
+            fut.cancel()
+    return done
 
 
 #: the name under which :func:`run_cell` is exported at the top level (``granmf.run_edmd_cell``)

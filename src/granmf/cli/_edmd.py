@@ -1,0 +1,217 @@
+"""``granmf edmd``: one exact event-driven MD run of the paper's vibrated cell.
+
+A Table 1 case (``--run K``) or any ``--n``, ``--amplitude``, ``--frequency``; prints the
+cold-zone ratios (``T_y/T_x``, ``T_tr/T_rot``, jackknife errors; the exact time-weighted
+averages too), ``N_H``, the energy budget and the rates, in the layout of a ``granmf table1``
+row.  ``--out FILE.npz`` keeps a checkpoint while running (``FILE.npz.ckpt.npz``) and the
+finished result (atomic); rerunning the same command resumes or reprints it.  Also the
+helpers of ``granmf table1 --method edmd`` (``--workers N`` processes).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+
+from ..params import ParameterError
+
+#: ``granmf table1 --method edmd`` run settings: measured and discarded times (s)
+TABLE1_SETTINGS = {
+    "full": {"duration": 1000.0, "transient": 20.0},
+    "quick": {"duration": 100.0, "transient": 10.0},
+}
+
+
+def add_parser(p):
+    p.add_argument("--run", type=int, metavar="K", help="Table 1 case K (1-10); default 3")
+    p.add_argument("--n", type=int, help="number of disks (with --amplitude, --frequency)")
+    p.add_argument("--amplitude", type=float, metavar="A", help="wall amplitude A (m)")
+    p.add_argument("--frequency", type=float, metavar="NU", help="wall frequency (Hz)")
+    p.add_argument("--duration", type=float, default=100.0, help="measured time (s)")
+    p.add_argument("--transient", type=float, default=10.0, help="discarded transient (s)")
+    p.add_argument("--seed", type=int, default=0, help="numpy seed of the initial state")
+    p.add_argument("--fps", type=float, default=900.0, help="camera frames per second")
+    p.add_argument("--rule", choices=("walton", "walton-translational", "constant"),
+                   default="walton")  # fmt: skip
+    p.add_argument("--wall", choices=("smooth", "rough"), default="smooth",
+                   help="tangential rule of the vibrating walls")  # fmt: skip
+    p.add_argument("--side-wall", choices=("smooth", "rough"), help="of the side walls")
+    p.add_argument("--wall-restitution", type=float, help="alpha of the vibrating walls")
+    p.add_argument("--side-restitution", type=float, help="alpha of the side walls")
+    p.add_argument("--wall-beta0", type=float, help="beta0 of rough walls")
+    p.add_argument("--wall-mu", type=float, help="mu of rough walls")
+    p.add_argument("--t-contact", type=float, help="TC-model time (s); default 1e-3/nu")
+    p.add_argument("--batches", type=int, default=10, help="batches for the error bars")
+    p.add_argument("--out", metavar="FILE.npz", help="checkpoint and result; resume")
+    p.add_argument("--frames", metavar="FILE.csv", help="write the camera frames (CSV)")
+    p.add_argument("--format", choices=("text", "json"), default="text")
+
+
+_WALL_OPTIONS = ("wall", "side_wall", "wall_restitution", "side_restitution", "wall_beta0",
+                 "wall_mu", "t_contact")  # fmt: skip
+
+
+def _case(args):
+    from ..experiment import TABLE1, paper_cell
+
+    custom = (args.n, args.amplitude, args.frequency)
+    if any(v is not None for v in custom):
+        if args.run is not None or args.amplitude is None or args.frequency is None:
+            raise ParameterError("--amplitude/--frequency", custom[1:],
+                                 "both given, without --run")  # fmt: skip
+        cell = paper_cell(24 if args.n is None else args.n)
+        return None, cell, args.amplitude, args.frequency
+    k = 3 if args.run is None else args.run
+    if not 1 <= k <= len(TABLE1):
+        raise ParameterError("run", k, f"[1, {len(TABLE1)}]")
+    case = TABLE1[k - 1]
+    return k, case.cell, case.amplitude, case.frequency
+
+
+def row(k, cell, amplitude, frequency, res, paper=None) -> dict:
+    """A result as a ``granmf table1`` row (``paper``: the Table 1 case or ``None``)."""
+
+    def ratio(sim, err, ref):
+        out = {"sim": sim, "err": err, "paper": ref}
+        if ref is not None:
+            out.update(deviation=sim - ref, n_sigma=(sim - ref) / err if err > 0 else math.inf)
+        return out
+
+    return {
+        "run": k, "n_particles": cell.n_particles, "phi": cell.area_fraction, "A": amplitude,
+        "A_omega": amplitude * 2 * math.pi * frequency, "frequency": frequency,
+        "Ty_over_Tx": ratio(*res.ratio_yx, None if paper is None else paper.ty_over_tx),
+        "Ttr_over_Trot": ratio(*res.ratio_tr_rot,
+                               None if paper is None else paper.ttr_over_trot),
+        "exact": res.exact, "n_hot": res.n_hot, "n_hot_err": res.n_hot_err,
+        "energy": res.energy, "rates": res.rates, "result": res.to_dict(),
+    }  # fmt: skip
+
+
+def _text(r) -> str:
+    a, b, x, e = r["Ty_over_Tx"], r["Ttr_over_Trot"], r["exact"], r["energy"]
+    rt = r["rates"]
+    run = f"run {r['run']}, " if r["run"] is not None else ""
+    pa = "" if a["paper"] is None else f"   paper {a['paper']:.2f}"
+    pb = "" if b["paper"] is None else f"   paper {b['paper']:.2f}"
+    lines = [
+        f"EDMD of the vibrated cell: {run}N = {r['n_particles']}, phi = {r['phi']:.3f}, "
+        f"A = {r['A'] * 1e3:.2f} mm, A omega = {r['A_omega']:.3f} m/s, "
+        f"{r['result']['params']['duration']:g} s measured",
+        f"  Ty/Tx     frames {a['sim']:.3f} ± {a['err']:.3f}   exact {x['ratio_yx']:.3f} ± "
+        f"{x['ratio_yx_err']:.3f}{pa}",
+        f"  Ttr/Trot  frames {b['sim']:.3f} ± {b['err']:.3f}   exact {x['ratio_tr_rot']:.3f} ± "
+        f"{x['ratio_tr_rot_err']:.3f}{pb}",
+        f"  N_H       {r['n_hot']:.3f} ± {r['n_hot_err']:.3f}",
+        f"  power (W) injected {e['injected']:.4g} (bottom {e['injected_bottom']:.4g}, top "
+        f"{e['injected_top']:.4g}), pairs {e['collisions']:.4g} (rot {e['collisions_rot']:.2g}), "
+        f"side walls {e['lateral']:.3g}, balance {e['balance']:.2g} ± {e['balance_err']:.2g}",
+        f"  rates     {rt['collisions']:.2f} collisions, {rt['wall_hits']:.2f} wall and "
+        f"{rt['side_hits']:.2f} side-wall hits per disk and s; {rt['events']:.0f} events/s; "
+        f"TC-elastic {rt['tc_elastic']}, floored {rt['floored']}",
+    ]  # fmt: skip
+    return "\n".join(lines)
+
+
+def _load_result(path, settings):
+    if path is None or not os.path.exists(path):
+        return None
+    from ..dsmc import load_checkpoint
+
+    meta = load_checkpoint(path, {})[3] or {}
+    if meta.get("settings") != settings:
+        raise ParameterError("out", path, "a file of the same settings; use another --out")
+    return meta.get("row")
+
+
+def run(args) -> int:
+    import json
+
+    from ..dsmc import save_checkpoint
+    from ..experiment import TABLE1
+    from ._output import emit
+
+    k, cell, amplitude, frequency = _case(args)
+    kw = {name: getattr(args, name) for name in _WALL_OPTIONS if getattr(args, name) is not None}
+    kw.update(duration=args.duration, transient=args.transient, fps=args.fps, rule=args.rule,
+              n_batches=args.batches)  # fmt: skip
+    settings = {"run": k, "n": cell.n_particles, "amplitude": amplitude,
+                "frequency": frequency, "seed": args.seed, **kw}  # fmt: skip
+    settings = json.loads(json.dumps(settings))
+    r = _load_result(args.out, settings)
+    if r is None or args.frames:
+        from ..edmd import run_cell
+
+        ckpt = None if args.out is None else f"{args.out}.ckpt.npz"
+        res = run_cell(cell, amplitude, frequency, seed=args.seed, checkpoint=ckpt,
+                       record_frames=bool(args.frames), desc="edmd", **kw)  # fmt: skip
+        if res.interrupted:
+            print("granmf edmd: interrupted; rerun the same command to resume", file=sys.stderr)
+            return 130
+        r = row(k, cell, amplitude, frequency, res, None if k is None else TABLE1[k - 1])
+        if args.frames:
+            _write_csv(args.frames, res.frames_table())
+        if args.out is not None:
+            save_checkpoint(args.out, {}, None, 1, meta={"settings": settings, "row": r})
+            if os.path.exists(ckpt):
+                os.remove(ckpt)
+    data = {k_: v for k_, v in r.items() if k_ != "result"} | {"settings": settings}
+    emit(args.format, data=data, text=lambda: _text(r))
+    return 0
+
+
+def _write_csv(path, table):
+    from .._atomic import atomic_path
+
+    with atomic_path(path, suffix=".csv") as tmp:
+        table.to_csv(tmp, index=False)
+
+
+# --------------------------------------------------------------------------- granmf table1
+
+
+def table1_settings(args) -> dict:
+    """The ``granmf table1 --method edmd`` settings (saved with ``--out``)."""
+    s = dict(TABLE1_SETTINGS["quick" if args.quick else "full"])
+    for name in ("duration", "transient"):
+        if getattr(args, name) is not None:
+            s[name] = getattr(args, name)
+    s.update(method="edmd", seed=args.seed, wall=args.wall, rule=args.rule)
+    return s
+
+
+def simulate_table1(selected, settings, done, out_path, make_row, save, workers=1) -> bool:
+    """Run the missing Table 1 cases with EDMD (``workers`` processes); ``make_row(k, case,
+    result)`` and ``save(path, settings, done)`` are ``granmf table1``'s.  Returns True if
+    interrupted (Ctrl-C)."""
+    from ..edmd import run_table1
+    from ..experiment import TABLE1
+
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ParameterError("workers", workers, "integers >= 1")
+    todo = [k for k in selected if k not in done]
+    kw = {k: settings[k] for k in ("duration", "transient", "wall", "rule")}
+
+    def ckpt(k):
+        return None if out_path is None else f"{out_path}.run{k}.ckpt.npz"
+
+    def on_result(k, res):
+        done[k] = make_row(k, TABLE1[k - 1], res)
+        if out_path is not None:
+            save(out_path, settings, done)
+            if os.path.exists(ckpt(k)):
+                os.remove(ckpt(k))
+
+    try:
+        if workers == 1 or len(todo) <= 1:
+            run_table1(todo, seed=settings["seed"], checkpoint=ckpt, on_result=on_result, **kw)
+        else:
+            from concurrent.futures import ProcessPoolExecutor
+
+            with ProcessPoolExecutor(min(workers, len(todo))) as ex:
+                run_table1(todo, seed=settings["seed"], executor=ex, checkpoint=ckpt,
+                           on_result=on_result, **kw)  # fmt: skip
+    except KeyboardInterrupt:
+        return True
+    return False

@@ -1,0 +1,77 @@
+"""`granmf edmd` and `granmf table1 --method edmd`: output, resume, workers, bad input."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from granmf.cli import main
+
+SHORT = ["--duration", "4", "--transient", "1", "--batches", "2"]
+
+
+def test_edmd_json_and_resume(tmp_path, capsys):
+    out = tmp_path / "run.npz"
+    assert main(["edmd", "--run", "6", *SHORT, "--out", str(out), "--format", "json"]) == 0
+    first = json.loads(capsys.readouterr().out)
+    assert (
+        first["run"] == 6
+        and first["n_particles"] == 12
+        and first["phi"] == pytest.approx(0.083, abs=1e-3)
+    )
+    for name in ("Ty_over_Tx", "Ttr_over_Trot"):
+        assert first[name]["sim"] > 1 and first[name]["err"] > 0 and first[name]["paper"] > 1
+    assert first["rates"]["collisions"] > 0 and first["energy"]["injected"] > 0
+    assert out.exists() and not (tmp_path / "run.npz.ckpt.npz").exists()
+    assert main(["edmd", "--run", "6", *SHORT, "--out", str(out), "--format", "json"]) == 0
+    assert json.loads(capsys.readouterr().out) == first  # reprinted from the file
+
+
+def test_edmd_custom_cell_text_and_frames(tmp_path, capsys):
+    frames = tmp_path / "frames.csv"
+    argv = ["edmd", "--n", "12", "--amplitude", "2e-3", "--frequency", "30", *SHORT,
+            "--wall", "rough", "--frames", str(frames)]  # fmt: skip
+    assert main(argv) == 0
+    text = capsys.readouterr().out
+    assert "EDMD of the vibrated cell: N = 12" in text and "paper" not in text
+    header = frames.read_text().splitlines()[0]
+    assert header == "frame,particle,t,x,y,angle"
+
+
+def test_table1_edmd_workers(tmp_path, capsys):
+    out = tmp_path / "t1.npz"
+    argv = ["table1", "--method", "edmd", "--run", "1", "--run", "6", "--duration", "4",
+            "--transient", "1", "--workers", "2", "--out", str(out),
+            "--format", "json"]  # fmt: skip
+    assert main(argv) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert [r["run"] for r in data["runs"]] == [1, 6] and data["settings"]["method"] == "edmd"
+    assert len(data["flux_balance"]["points"]) == 2
+    # the same runs in this process (resume file reused: no run) and without --out
+    assert main(argv) == 0
+    assert json.loads(capsys.readouterr().out) == data
+    argv1 = [a for a in argv if a not in ("--out", str(out))]
+    argv1[argv1.index("--workers") + 1] = "1"
+    assert main(argv1) == 0
+    assert json.loads(capsys.readouterr().out)["runs"] == data["runs"]  # same seeds
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["edmd", "--n", "-3", "--amplitude", "1e-3", "--frequency", "30"],
+        ["edmd", "--n", "140", "--amplitude", "1e-3", "--frequency", "30"],
+        ["edmd", "--n", "110", "--amplitude", "1e-3", "--frequency", "30"],
+        ["edmd", "--wall-restitution", "1.5"],
+        ["edmd", "--fps", "0"],
+        ["edmd", "--run", "11"],
+        ["table1", "--method", "edmd", "--workers", "0", "--run", "1"],
+    ],
+)
+def test_bad_input_one_line_exit_2(argv):
+    proc = subprocess.run([sys.executable, "-m", "granmf", *argv], capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert len(proc.stderr.strip().splitlines()) == 1 and "Traceback" not in proc.stderr
