@@ -147,8 +147,13 @@ def wall_hit_time(p, u, amp, omega, phase, s_max):
 
 
 @njit(cache=True)
-def _predict(i, x, y, vx, vy, t, fp):
-    """Next event ``(time, partner)`` of disk ``i`` from the common time ``t``."""
+def _predict(i, x, y, vx, vy, t, fp, nt, npart, skip, update):
+    """Next event ``(time, partner)`` of disk ``i`` from the common time ``t``.
+
+    With ``update``, every disk ``k`` other than ``skip`` whose scheduled event is later than
+    its collision with ``i`` takes ``i`` as partner (``nt``, ``npart``; ``npart[k] = -9``
+    marks a disk whose event was invalidated and is predicted afresh afterwards).
+    """
     n = x.shape[0]
     a = fp[2]
     sigma = 2.0 * a
@@ -161,6 +166,9 @@ def _predict(i, x, y, vx, vy, t, fp):
         if tau < best:
             best = tau
             partner = k
+        if update and k != skip and npart[k] != -9 and t + tau < nt[k]:
+            nt[k] = t + tau
+            npart[k] = i
     if vx[i] < 0.0:
         tau = (x[i] - a) / (-vx[i]) if x[i] > a else 0.0
         if tau < best:
@@ -188,12 +196,15 @@ def _sample(tf, t, x, y, vx, vy, w, ang, fp, ip, bins, cold, cold_cell, hist, ho
     height, hot_layer = fp[1], fp[16]
     wall = fp[12] * math.sin(fp[13] * tf)
     nb, nh = ip[3], ip[4]
+    to_bin = nb / height
+    v_scale = nh / (2.0 * fp[17])
+    w_scale = nh / (2.0 * fp[18])
     dt = tf - t
     for p in range(n):
         yl = y[p] + vy[p] * dt
         u2, v2, w2 = vx[p] * vx[p], vy[p] * vy[p], w[p] * w[p]
         yc = yl - wall
-        b = int(yc / height * nb)
+        b = int(yc * to_bin)
         b = min(max(b, 0), nb - 1)
         bins[b, 0] += 1.0
         bins[b, 1] += u2
@@ -210,12 +221,15 @@ def _sample(tf, t, x, y, vx, vy, w, ang, fp, ip, bins, cold, cold_cell, hist, ho
             cold[1] += u2
             cold[2] += v2
             cold[3] += w2
-            for k in range(3):
-                val = vx[p] if k == 0 else (vy[p] if k == 1 else w[p])
-                rng = fp[17] if k < 2 else fp[18]
-                h = int((val + rng) / (2.0 * rng) * nh)
-                if 0 <= h < nh:
-                    hist[k, h] += 1.0
+            h = math.floor((vx[p] + fp[17]) * v_scale)
+            if 0 <= h < nh:
+                hist[0, h] += 1.0
+            h = math.floor((vy[p] + fp[17]) * v_scale)
+            if 0 <= h < nh:
+                hist[1, h] += 1.0
+            h = math.floor((w[p] + fp[18]) * w_scale)
+            if 0 <= h < nh:
+                hist[2, h] += 1.0
         else:
             hot[0] += 1.0
 
@@ -227,8 +241,11 @@ def _drift(dt, x, y, vx, vy, w, ang, fp, exact, sample):
     lo, hi = fp[16], fp[1] - fp[16]
     for p in range(n):
         if sample:
-            if vy[p] == 0.0:
-                tau = dt if lo <= y[p] <= hi else 0.0
+            y1 = y[p] + vy[p] * dt
+            if lo <= y[p] <= hi and lo <= y1 <= hi:
+                tau = dt
+            elif (y[p] < lo and y1 < lo) or (y[p] > hi and y1 > hi) or vy[p] == 0.0:
+                tau = 0.0
             else:
                 s1 = (lo - y[p]) / vy[p]
                 s2 = (hi - y[p]) / vy[p]
@@ -356,12 +373,11 @@ def advance(x, y, vx, vy, w, ang, t_last, t0, frame0, frame_stop, max_events, fp
     fps = fp[19]
     t_stop = frame_stop / fps
     sample, record, check_on = ip[5], ip[6], ip[7]
-    nt = np.empty(n)
-    npart = np.empty(n, np.int64)
+    nt = np.full(n, math.inf)
+    npart = np.full(n, -5, np.int64)
     t = t0
     for i in range(n):
-        nt[i], npart[i] = _predict(i, x, y, vx, vy, t, fp)
-    sigma = 2.0 * fp[2]
+        nt[i], npart[i] = _predict(i, x, y, vx, vy, t, fp, nt, npart, -1, False)
     f = frame0
     n_ev = 0
     while True:
@@ -402,23 +418,14 @@ def advance(x, y, vx, vy, w, ang, t_last, t0, frame0, frame_stop, max_events, fp
         n_ev += 1
         if check_on:
             _check_gaps(x, y, t, fp, check)
-        nt[i], npart[i] = _predict(i, x, y, vx, vy, t, fp)
+        for k in range(n):  # invalidate the events of the partners of i and j
+            if k != i and k != j and (npart[k] == i or (j >= 0 and npart[k] == j)):
+                npart[k] = -9
+        nt[i], npart[i] = _predict(i, x, y, vx, vy, t, fp, nt, npart, j, True)
         if j >= 0:
-            nt[j], npart[j] = _predict(j, x, y, vx, vy, t, fp)
+            nt[j], npart[j] = _predict(j, x, y, vx, vy, t, fp, nt, npart, i, True)
         for k in range(n):
-            if k == i or k == j:
-                continue
-            if npart[k] == i or npart[k] == j:
-                nt[k], npart[k] = _predict(k, x, y, vx, vy, t, fp)
-                continue
-            tau = pair_collision_time(x[k] - x[i], y[k] - y[i], vx[k] - vx[i], vy[k] - vy[i],
-                                      sigma)  # fmt: skip
-            if t + tau < nt[k]:
-                nt[k], npart[k] = t + tau, i
-            if j >= 0:
-                tau = pair_collision_time(x[k] - x[j], y[k] - y[j], vx[k] - vx[j],
-                                          vy[k] - vy[j], sigma)  # fmt: skip
-                if t + tau < nt[k]:
-                    nt[k], npart[k] = t + tau, j
+            if npart[k] == -9:
+                nt[k], npart[k] = _predict(k, x, y, vx, vy, t, fp, nt, npart, -1, False)
     counts[6] += n_ev
     return t, f, n_ev
