@@ -1,0 +1,227 @@
+"""Throughput of the event-driven cell (granmf.edmd): events per second on one core.
+
+Times :func:`granmf.edmd.step` (numba event loop) in the paper's cell (run 3 of Table 1:
+N = 24, A = 3 mm, A omega = 0.283 m/s, Walton pairs, alpha = 0.71 walls, TC model) without
+sampling and with 900 fps camera sampling, and a straightforward pure-Python/numpy EDMD of
+the same physics in the same run: every step recomputes all pair times (numpy, N x N), the
+side-wall times and the vibrating-wall times (turning points of the gap + ``scipy``'s
+``brentq``), then applies the collision with :func:`granmf.collide` /
+:func:`granmf.wall_collision`.  Both start from the same state: their first events must
+coincide (printed), then chaos separates the trajectories; the physics results (collision
+rates, powers) of both are printed for the baseline's short run.  The first call of the
+compiled loop (compile, or load of numba's cache) is timed separately.  CPU time of this
+process and wall time are both reported (the machine may be shared).
+
+    python benchmarks/edmd_throughput.py            # granmf 300 s simulated, baseline 5 s
+    python benchmarks/edmd_throughput.py --quick    # 60 s and 2 s
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import math
+import os
+import time
+
+if hasattr(os, "sched_setaffinity"):
+    os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[-1]})
+
+import numpy as np
+from scipy.optimize import brentq
+
+from granmf import TABLE1, collide, wall_collision
+
+CASE = TABLE1[2]
+
+
+def _wall_time(p, u, amp, omega, phase, s_max):
+    """First hit of ``g(s) = p + u s - amp sin(phase + omega s)`` on 0 (brentq on the
+    monotone pieces between the turning points)."""
+
+    def g(s):
+        return p + u * s - amp * math.sin(phase + omega * s)
+
+    if u >= 0 and p > amp:
+        return math.inf
+    s_lo = 0.0 if p <= amp else (p - amp) / (-u)
+    s_hi = (p + amp) / (-u) if u < 0 else s_lo + 2 * math.pi / omega
+    if u > 0:
+        s_hi = min(s_hi, (amp - p) / u)
+    s_hi = min(s_hi, s_max)
+    if s_lo > s_hi:
+        return math.inf
+    c = u / (amp * omega)
+    if c >= 1:
+        return math.inf
+    bounds = [s_lo]
+    if c > -1:
+        ts = math.acos(c)
+        th_lo, th_hi = phase + omega * s_lo, phase + omega * s_hi
+        k = math.floor((th_lo - ts) / (2 * math.pi))
+        while True:
+            turning = sorted(2 * math.pi * k + np.array([-ts, ts]))
+            if turning[0] > th_hi:
+                break
+            bounds += [(th - phase) / omega for th in turning if th_lo < th < th_hi]
+            k += 1
+    bounds.append(s_hi)
+    for sa, sb in itertools.pairwise(bounds):
+        mid = 0.5 * (sa + sb)
+        decreasing = u - amp * omega * math.cos(phase + omega * mid) < 0
+        if decreasing and g(sa) <= 0:
+            return sa
+        if decreasing and g(sb) <= 0:
+            return brentq(g, sa, sb, xtol=1e-16, rtol=1e-15)
+    return math.inf
+
+
+def baseline(cell, amp, freq, state, t_end, t_contact, u_floor):
+    """Straightforward EDMD of the same physics (smooth walls, Walton pairs, TC model).
+    Returns the events ``(t, i, j)``, counts and the energy tallies (J)."""
+    pos = np.stack([state.x, state.y], axis=1)
+    vel = np.stack([state.vx, state.vy], axis=1)
+    w = state.w.copy()
+    n, a, sigma = cell.n_particles, cell.radius, cell.diameter
+    omega = 2 * math.pi * freq
+    mat = {"beta0": cell.beta0, "mu": cell.mu, "q": cell.q, "radius": a, "rule": "walton"}
+    t, t_last = 0.0, np.full(n, -np.inf)
+    events, injected, pairs_de = [], 0.0, 0.0
+    while True:
+        d = pos[:, None, :] - pos[None, :, :]
+        dv = vel[:, None, :] - vel[None, :, :]
+        b = np.sum(d * dv, axis=-1)
+        c = np.sum(d * d, axis=-1) - sigma**2
+        disc = b * b - np.sum(dv * dv, axis=-1) * c
+        with np.errstate(invalid="ignore", divide="ignore"):
+            tau = np.where((b < 0) & (disc > 0), c / (-b + np.sqrt(np.maximum(disc, 0))), np.inf)
+        tau[(b < 0) & (c <= 0)] = 0.0
+        np.fill_diagonal(tau, np.inf)
+        k = int(np.argmin(tau))
+        best, event = tau.flat[k], (k // n, k % n)
+        with np.errstate(divide="ignore"):
+            left = np.where(vel[:, 0] < 0, (pos[:, 0] - a) / -vel[:, 0], np.inf)
+            right = np.where(vel[:, 0] > 0, (cell.width - a - pos[:, 0]) / vel[:, 0], np.inf)
+        for side, times in ((-3, left), (-4, right)):
+            i = int(np.argmin(times))
+            if times[i] < best:
+                best, event = times[i], (i, side)
+        phase = omega * t % (2 * math.pi)
+        for i in range(n):
+            for wall, p, u, ph in ((-1, pos[i, 1] - a, vel[i, 1], phase),
+                                   (-2, cell.height - a - pos[i, 1], -vel[i, 1],
+                                    phase + math.pi)):  # fmt: skip
+                s = _wall_time(p, u, amp, omega, ph, best)
+                if s < best:
+                    best, event = s, (i, wall)
+        if t + best > t_end:
+            break
+        pos += vel * best
+        t += best
+        i, j = event
+        events.append((t, i, j))
+        tc = t - t_last[i] < t_contact or (j >= 0 and t - t_last[j] < t_contact)
+        if j >= 0:
+            r = pos[i] - pos[j]
+            e0 = 0.5 * cell.mass * (vel[i] @ vel[i] + vel[j] @ vel[j])
+            e0 += 0.5 * cell.inertia * (w[i] ** 2 + w[j] ** 2)
+            e = 1.0 if tc else cell.restitution
+            vel[i], vel[j], w[i], w[j] = collide(vel[i], vel[j], w[i], w[j], r / np.hypot(*r),
+                                                 e=e, **mat)  # fmt: skip
+            e1 = 0.5 * cell.mass * (vel[i] @ vel[i] + vel[j] @ vel[j])
+            pairs_de += e1 + 0.5 * cell.inertia * (w[i] ** 2 + w[j] ** 2) - e0
+            t_last[j] = t
+        else:
+            normal = {-1: (0, 1), -2: (0, -1), -3: (1, 0), -4: (-1, 0)}[j]
+            normal = np.array(normal, float)
+            vw = np.array([0.0, amp * omega * math.cos(omega * t)])
+            e0 = 0.5 * cell.mass * vel[i] @ vel[i]
+            alpha = 1.0 if tc else cell.wall_restitution
+            vel[i], w[i] = wall_collision(vel[i], w[i], vw, normal, radius=a, q=cell.q,
+                                          restitution=alpha)  # fmt: skip
+            un = (vel[i] - vw) @ normal
+            if un < u_floor:
+                vel[i] += (u_floor - un) * normal
+            if j in (-1, -2):
+                injected += 0.5 * cell.mass * vel[i] @ vel[i] - e0
+        t_last[i] = t
+    return np.array(events), injected, pairs_de
+
+
+def _granmf(params, state, frames, sample, repeat):
+    from granmf.edmd import step
+
+    best = None
+    for _ in range(repeat):
+        p = params if sample else type(params)(params.fp, params.ip.copy(), params.options)
+        p.ip[5] = int(sample)
+        t0, c0 = time.perf_counter(), time.process_time()
+        _, out = step(p, state, frames)
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        if best is None or cpu < best[1]:
+            best = (wall, cpu, out)
+    return best
+
+
+def main():
+    from granmf.edmd import cell_params, init, step
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args()
+    t_granmf, t_base = (60.0, 2.0) if args.quick else (300.0, 5.0)
+    cell, amp, freq = CASE.cell, CASE.amplitude, CASE.frequency
+    params = cell_params(cell, amp, freq)
+    state = init(cell, amp, freq, 0)
+    t0 = time.perf_counter()
+    step(params, state, 10, log_capacity=10)
+    print(f"first call (numba compile or cache load): {time.perf_counter() - t0:.2f} s")
+    warm, _ = step(params, state, 10 * 900)  # 10 s of transient
+    warm = warm._replace(
+        t=np.array(0.0), frame=np.array(0, np.int64), t_last=np.full(cell.n_particles, -np.inf)
+    )  # restart the clock
+    print(f"cell N = 24, run 3 of Table 1 (A = {amp * 1e3:g} mm, nu = {freq:.2f} Hz), "
+          f"{t_granmf:g} s simulated, best of {args.repeat}:")  # fmt: skip
+    rates = {}
+    for sample in (False, True):
+        wall, cpu, out = _granmf(params, warm, round(t_granmf * 900), sample, args.repeat)
+        ev = out["counts"][6]
+        rates[sample] = ev / cpu
+        label = "900 fps sampling" if sample else "no sampling     "
+        print(f"  granmf, {label}: {ev:.0f} events, {ev / cpu:.3g} events/s CPU "
+              f"({ev / wall:.3g} wall)")  # fmt: skip
+
+    # baseline and granmf over the same short run from the same state
+    opts = params.options
+    t0, c0 = time.perf_counter(), time.process_time()
+    events, injected, pairs_de = baseline(cell, amp, freq, warm, t_base, opts["t_contact"],
+                                          opts["u_floor"])  # fmt: skip
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    base_rate = len(events) / cpu
+    print(f"  numpy/Python baseline: {len(events)} events in {t_base:g} s simulated, "
+          f"{base_rate:.3g} events/s CPU ({len(events) / wall:.3g} wall)")  # fmt: skip
+    print(f"  speed-up: {rates[False] / base_rate:.0f}x (no sampling), "
+          f"{rates[True] / base_rate:.0f}x (900 fps sampling)")  # fmt: skip
+    _, out = step(params, warm, round(t_base * 900), log_capacity=len(events) + 1000)
+    log = out["log"][: int(out["n_log"][0])]
+    m = min(len(log), len(events))
+    key = lambda ev: np.sort(ev[:m, 1:3], axis=1)  # noqa: E731  (unordered pairs)
+    differ = np.nonzero(np.any(key(log) != key(events), axis=1))[0]
+    first = int(differ[0]) if differ.size else m
+    dt = [np.max(np.abs(log[:k, 0] - events[:k, 0])) for k in (min(50, first), first)]
+    print(f"  same events (i, j) as the baseline: the first {first} of {m}; largest time "
+          f"difference {dt[0]:.1e} s over the first {min(50, first)}, {dt[1]:.1e} s over all "
+          "(rounding, amplified by the chaotic dynamics)")  # fmt: skip
+    pairs = lambda ev: np.sum(ev[:, 2] >= 0)  # noqa: E731
+    walls = lambda ev: np.sum((ev[:, 2] == -1) | (ev[:, 2] == -2))  # noqa: E731
+    b = out["budget"]
+    print(f"  physics over the {t_base:g} s (granmf | baseline): pair collisions "
+          f"{int(out['counts'][2])} | {pairs(events)}, vibrating-wall hits "
+          f"{int(out['counts'][0] + out['counts'][1])} | {walls(events)}, injected power "
+          f"{b[:4].sum() / t_base:.4g} | {injected / t_base:.4g} W, pair dissipation "
+          f"{(b[6] + b[7]) / t_base:.4g} | {pairs_de / t_base:.4g} W")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
