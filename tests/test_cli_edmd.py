@@ -75,3 +75,15 @@ def test_bad_input_one_line_exit_2(argv):
     proc = subprocess.run([sys.executable, "-m", "granmf", *argv], capture_output=True, text=True)
     assert proc.returncode == 2
     assert len(proc.stderr.strip().splitlines()) == 1 and "Traceback" not in proc.stderr
+
+
+def test_table1_method_dsmc_still_runs(capsys):
+    """`--method dsmc` (no longer the default) keeps the DSMC path and its settings."""
+    argv = ["table1", "--method", "dsmc", "--quick", "--run", "3", "--duration", "2",
+            "--transient", "1", "--format", "json"]  # fmt: skip
+    assert main(argv) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["settings"]["n_sim"] == 1200 and "method" not in data["settings"]
+    (row,) = data["runs"]
+    assert row["Ty_over_Tx"]["sim"] > 1 and row["Ttr_over_Trot"]["err"] > 0
+    assert main(["table1", "--method", "edmd", "--n-sim", "100", "--run", "3"]) == 2

@@ -347,3 +347,18 @@ def test_resume_after_interrupt_identical(tmp_path, monkeypatch):
 def test_bad_input(make):
     with pytest.raises(ParameterError):
         make()
+
+
+def test_tc_regularisation_effect_below_statistical_error():
+    """The TC time 10x below the default (1e-3 period) changes no ratio beyond its error."""
+    from helpers import assert_statistically_close
+
+    kw = dict(duration=150.0, transient=5.0, seed=9, n_batches=10, progress=False)
+    ref = run_cell(CASE.cell, CASE.amplitude, CASE.frequency, **kw)
+    small = run_cell(CASE.cell, CASE.amplitude, CASE.frequency,
+                     t_contact=1e-4 / CASE.frequency, **kw)  # fmt: skip
+    assert ref.params["t_contact"] == pytest.approx(1e-3 / CASE.frequency)
+    assert small.rates["tc_elastic"] > ref.rates["tc_elastic"] > 0  # it was active
+    for key in ("ratio_yx", "ratio_tr_rot"):
+        err = math.hypot(ref.cold[key + "_err"], small.cold[key + "_err"])
+        assert_statistically_close(small.cold[key], ref.cold[key], err)

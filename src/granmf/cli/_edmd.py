@@ -173,6 +173,9 @@ def _write_csv(path, table):
 
 def table1_settings(args) -> dict:
     """The ``granmf table1 --method edmd`` settings (saved with ``--out``)."""
+    if args.n_sim is not None:
+        raise ParameterError("n_sim", args.n_sim, "unset with --method edmd (it simulates the "
+                             "N real disks)")  # fmt: skip
     s = dict(TABLE1_SETTINGS["quick" if args.quick else "full"])
     for name in ("duration", "transient"):
         if getattr(args, name) is not None:

@@ -1,9 +1,11 @@
-"""``granmf table1``: DSMC of the vibrated cell for the runs of the paper's Table 1.
+"""``granmf table1``: simulations of the vibrated cell for the runs of the paper's Table 1.
 
 For each run (phi, A, A omega) the cold-zone ``T_y/T_x`` and ``T_tr/T_rot`` are simulated
-(:func:`granmf.dsmc.cell.run`) and printed with their standard errors next to the measured
-values; then the flux balance, Eq. (13), is fed with the simulated ``N_H``, ``H_H``, ``R_T``
-and compared with the simulated cold-zone ``T_y`` (:func:`granmf.dsmc.cell.flux_balance_check`).
+(``--method edmd``, default: exact event-driven MD of the N disks, :func:`granmf.edmd.run_cell`,
+1000 s per run; ``--method dsmc``: :func:`granmf.dsmc.cell.run`) and printed with their
+standard errors next to the measured values; then the flux balance, Eq. (13), is fed with
+the simulated ``N_H``, ``H_H``, ``R_T`` and compared with the simulated cold-zone ``T_y``
+(:func:`granmf.dsmc.cell.flux_balance_check`).
 
 ``--out FILE.npz`` keeps the finished runs (written atomically after every run, in the
 format of :func:`granmf.dsmc.save_checkpoint`: the results are JSON in its header) and a
@@ -47,8 +49,8 @@ def add_parser(p):
     p.add_argument("--wall", choices=("smooth", "rough"), default="smooth")
     p.add_argument("--rule", choices=("walton", "walton-translational", "constant"),
                    default="walton")  # fmt: skip
-    p.add_argument("--method", choices=("dsmc", "edmd"), default="dsmc",
-                   help="DSMC (mean field) or exact event-driven MD of the N disks")  # fmt: skip
+    p.add_argument("--method", choices=("edmd", "dsmc"), default="edmd",
+                   help="exact event-driven MD of the N disks, or DSMC")  # fmt: skip
     p.add_argument("--workers", type=int, default=1, help="edmd: parallel processes")
     p.add_argument("--out", metavar="FILE.npz", help="save results atomically; resume")
     p.add_argument("--plot", metavar="FILE.png", help="figure of the flux-balance check")
