@@ -363,3 +363,9 @@ def test_tc_regularisation_effect_below_statistical_error():
     for key in ("ratio_yx", "ratio_tr_rot"):
         err = math.hypot(ref.cold[key + "_err"], small.cold[key + "_err"])
         assert_statistically_close(small.cold[key], ref.cold[key], err)
+
+
+def test_notebook_runs():
+    from helpers import run_notebook
+
+    run_notebook("06_edmd_cell.ipynb")
