@@ -396,7 +396,7 @@ def run_cell(
     }  # fmt: skip
     base = analyse_tallies(out, n_transient, done, par, meta, e_start, res.interrupted)
     nb = base.params["n_batches"]
-    per = done // n_batches if done >= n_batches else max(1, done // nb)
+    per = max(1, done // n_batches)  # as analyse_tallies
     use = slice(n_transient, n_transient + nb * per)
 
     def batched(x):
