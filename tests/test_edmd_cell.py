@@ -369,3 +369,61 @@ def test_notebook_runs():
     from helpers import run_notebook
 
     run_notebook("06_edmd_cell.ipynb")
+
+
+def test_calendar_matches_full_recomputation():
+    """The event calendar (with invalidation) picks the same events as recomputing every
+    candidate after every event (pairs, side walls, vibrating walls), over the first 150
+    events of a vibrated run from the same state (the times agree to rounding, amplified by
+    the chaotic dynamics: ~1e-13 s after 50 events, ~1e-11 s after 150)."""
+    from granmf.edmd import wall_hit_time
+    from granmf.edmd._collide import collide_pair, collide_wall, pair_collision_time
+
+    cell, amp, freq = CASE.cell, CASE.amplitude, CASE.frequency
+    p = cell_params(cell, amp, freq, t_contact=0.0, u_floor=0.0, sample=False)
+    s0 = init(cell, amp, freq, 21)
+    n_events = 150
+    _, out = step(p, s0, 10**6, max_events=n_events, log_capacity=n_events)
+    log = out["log"][:n_events]
+    x, y, vx, vy, w = (np.array(v, float) for v in (s0.x, s0.y, s0.vx, s0.vy, s0.w))
+    a, om, n = cell.radius, 2 * math.pi * freq, cell.n_particles
+    t, worst = 0.0, 0.0
+    for row in log:
+        best, event = math.inf, None
+        for i in range(n):
+            for k in range(i + 1, n):
+                tau = pair_collision_time(x[i] - x[k], y[i] - y[k], vx[i] - vx[k], vy[i] - vy[k],
+                                          2 * a)  # fmt: skip
+                if tau < best:
+                    best, event = tau, (i, k)
+            phase = (om * t) % (2 * math.pi)
+            cands = (
+                ((x[i] - a) / -vx[i] if vx[i] < 0 else math.inf, -3),
+                ((cell.width - a - x[i]) / vx[i] if vx[i] > 0 else math.inf, -4),
+                (wall_hit_time(y[i] - a, vy[i], amp, om, phase, math.inf), -1),
+                (wall_hit_time(cell.height - a - y[i], -vy[i], amp, om, phase + math.pi,
+                               math.inf), -2),
+            )  # fmt: skip
+            for tau, wall in cands:
+                if tau < best:
+                    best, event = tau, (i, wall)
+        x += vx * best
+        y += vy * best
+        t += best
+        i, j = event
+        logged = (int(row[1]), int(row[2]))
+        assert logged in ((i, j), (j, i)), (logged, event)
+        assert abs(row[0] - t) < 1e-9
+        worst = max(worst, abs(row[0] - t))
+        if j >= 0:
+            out6 = collide_pair(vx[i], vy[i], w[i], vx[j], vy[j], w[j], *np.array(
+                [x[i] - x[j], y[i] - y[j]]) / math.hypot(x[i] - x[j], y[i] - y[j]),
+                cell.restitution, cell.beta0, cell.mu, cell.q, a, 1)  # fmt: skip
+            vx[i], vy[i], w[i], vx[j], vy[j], w[j] = out6
+        else:
+            nrm = {-1: (0.0, 1.0), -2: (0.0, -1.0), -3: (1.0, 0.0), -4: (-1.0, 0.0)}[j]
+            vwall = amp * om * math.cos(om * t)
+            alpha = cell.wall_restitution
+            vx[i], vy[i], w[i] = collide_wall(vx[i], vy[i], w[i], 0.0, vwall, *nrm, alpha,
+                                              0.0, 0.0, cell.q, a, 0)  # fmt: skip
+    assert worst < 1e-9 and len({int(r[2]) for r in log if r[2] < 0}) >= 3
