@@ -1,7 +1,8 @@
-"""The one place granmf imports JAX: float64 on, CPU-friendly defaults.
+"""The one place granmf imports JAX: float64 on, CPU-friendly defaults, the compile cache.
 
 Modules that need JAX do ``from ._jax import jax, jnp``; importing :mod:`granmf` itself never
-imports JAX.
+imports JAX.  Importing this module also enables JAX's persistent compilation cache in a
+per-user directory (:mod:`granmf._compile_cache`; ``GRANMF_NO_COMPILE_CACHE=1`` turns it off).
 """
 
 from __future__ import annotations
@@ -9,6 +10,9 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
-jax.config.update("jax_enable_x64", True)
+from ._compile_cache import enable_compile_cache
 
-__all__ = ["jax", "jnp"]
+jax.config.update("jax_enable_x64", True)
+COMPILE_CACHE_DIR = enable_compile_cache(jax)
+
+__all__ = ["COMPILE_CACHE_DIR", "jax", "jnp"]

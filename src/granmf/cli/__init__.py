@@ -16,6 +16,8 @@ import importlib
 import os
 import sys
 
+from .._compile_cache import prefer_cacheable_programs
+
 #: command name -> (module, one-line help)
 COMMANDS = {
     "table2": ("_table2", "T_tr/T_rot of models A-E against the paper's Table 2"),
@@ -56,6 +58,7 @@ def main(argv=None) -> int:
         mod = importlib.import_module(f".{module}", __name__)
         mod.add_parser(sub.add_parser(argv[0], help=help_, description=help_))
         args = parser.parse_args(argv)
+        prefer_cacheable_programs()  # before JAX/equinox: repeated runs skip XLA compiles
         try:
             status = int(mod.run(args) or 0)
             sys.stdout.flush()  # a closed pipe surfaces here, inside the handlers below

@@ -68,7 +68,6 @@ from dataclasses import dataclass, field
 from functools import partial
 
 import numpy as np
-from scipy.optimize import brentq
 
 from .._jax import jax, jnp
 from ..collision import RULES, _collide_components, _cross_c, _dot_c, collide
@@ -981,6 +980,8 @@ def balance_ratio(gas: HomogeneousGas, v, w, *, seed=0, pairs: int = 200_000, gr
 
     if f(-8.0) <= 0 or f(8.0) >= 0:
         raise ParameterError("w", "sample", "a state whose rotation balance has a root")
+    from scipy.optimize import brentq  # here: scipy.optimize takes ~0.5 s to import
+
     root = brentq(f, -8.0, 8.0, xtol=1e-12)
     # jackknife: per-group productions on a fine grid around the root (0.5 % spacing in lam,
     # linear interpolation error < 1e-5), each leave-one-out root interpolated on it
