@@ -1,107 +1,140 @@
-"""Throughput of the homogeneous DSMC: accepted collisions per second on one core.
+"""Throughput of the homogeneous DSMC: accepted collisions per second on one core, float64.
 
-Times :func:`granmf.dsmc.homogeneous.run_homogeneous` (JAX, jitted ``lax.scan``, float64)
-and a plain-numpy vectorised sampler of the same physics and the same algorithm (random
-disjoint pairs per step, normals from the collision kernel, acceptance ``|g| / g_max``,
-white-noise thermostat with ``rng.normal`` kicks -- granmf's three-point kicks have the same
-first five moments --, :func:`granmf.collide` on numpy arrays) in the same run, for
-N = 1e4, 1e5, 1e6 driven disks with Walton's rule (the paper's material), and prints both
-and their ratio.  One core: XLA's intra-op threads are switched off and the process is
-pinned to one CPU.  Each sampler is timed ``--repeat`` times (default 3) and the best run is
-kept, the same treatment for both (the machine may be shared).
+granmf's :func:`granmf.dsmc.homogeneous.run_homogeneous` (JAX, jitted ``lax.scan``) against a
+tuned numpy sampler of the same algorithm, for driven Walton disks (the paper's material):
 
-    python benchmarks/dsmc_throughput.py            # N = 1e4, 1e5, 1e6
-    python benchmarks/dsmc_throughput.py --quick    # N = 1e4, 1e5
+* the same pairing (a fresh random disjoint pairing of all particles per step), the same
+  majorant ``g_max = 2 max |v_i|``, acceptance ``|g| / g_max`` and step
+  ``dt = f_pair / (kappa g_max)``; normals drawn from the collision kernel, computed only
+  for the accepted pairs; separate ``vx``/``vy`` arrays (no 2-D fancy indexing); the
+  thermostat's three-point kicks (``P(+-sqrt 3) = 1/6``, granmf's law); the collision is
+  :func:`granmf.collide` on the accepted pairs.
+
+Fair timing (``_timing.py``): the process is pinned to one CPU and XLA runs one thread, so
+both sides use one core; both run the *same* number of steps of the same ``N``.  Steady
+throughput: granmf is timed after a compile call of the same shapes; each side's best of
+``--repeat`` runs is kept.  Whole run: a typical job (``N = 1e5``, 4000 steps) as a user
+runs it, in a fresh Python process (imports, initial state, compile, run, result): granmf
+without the persistent compilation cache, then twice with a fresh cache directory (the
+second run finds the compiled program), and numpy.  Both samplers' steady ``T_tr/T_rot``
+(time-weighted batch means over the second half, 20 batches) are printed with the timings.
+
+    python benchmarks/dsmc_throughput.py            # N = 1e4, 1e5, 1e6, then the whole run
+    python benchmarks/dsmc_throughput.py --quick    # N = 1e4, 1e5; no whole-run timing
 """
 
 from __future__ import annotations
 
 import argparse
-import math
-import os
-import time
+import json
+import sys
+import tempfile
 
-os.environ.setdefault(
-    "XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"
-)
-if hasattr(os, "sched_setaffinity"):
-    os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[-1]})
+import _timing
 
-import numpy as np
+_timing.pin_one_core()
 
-from granmf import PAPER_MATERIAL, collide
-from granmf.dsmc.homogeneous import HomogeneousGas, run_homogeneous
+
+from _numpy_dsmc import gas_constants, numpy_sampler, steady_ratio  # noqa: E402
+from granmf import PAPER_MATERIAL  # noqa: E402
+from granmf.dsmc.homogeneous import HomogeneousGas, run_homogeneous  # noqa: E402
 
 H = 1e-4  # J/s
+GAS = HomogeneousGas(PAPER_MATERIAL, rule="walton", drive=H)
+NP_GAS = gas_constants(GAS)
 
 
-def numpy_sampler(gas: HomogeneousGas, n: int, steps: int, seed: int = 0):
-    """The baseline: the same DSMC step written with numpy (one permutation per step)."""
-    rng = np.random.default_rng(seed)
-    m = gas.material
-    T0 = gas.steady_temperature_guess()
-    v = rng.normal(size=(n, 2)) * math.sqrt(T0 / gas.mass)
-    v -= v.mean(axis=0)
-    w = rng.normal(size=n) * math.sqrt(T0 / gas.inertia)
-    accepted = 0
-    for _ in range(steps):
-        perm = rng.permutation(n)
-        i, j = perm[0::2][: n // 2], perm[1::2][: n // 2]
-        g = v[i] - v[j]
-        gabs = np.sqrt(np.sum(g * g, axis=1))
-        g_max = 2.0 * math.sqrt(np.max(np.sum(v * v, axis=1)))
-        ghat = g / np.where(gabs > 0, gabs, 1.0)[:, None]
-        s = 2.0 * rng.random(n // 2) - 1.0
-        c = np.sqrt(1.0 - s * s)
-        nrm = -c[:, None] * ghat + s[:, None] * np.stack([-ghat[:, 1], ghat[:, 0]], axis=1)
-        acc = rng.random(n // 2) * g_max < gabs
-        ia, ja = i[acc], j[acc]
-        v1, v2, w1, w2 = collide(
-            v[ia], v[ja], w[ia], w[ja], nrm[acc],
-            e=m.e, beta0=m.beta0, mu=m.mu, q=m.q, radius=gas.radius, rule=gas.rule,
-        )  # fmt: skip
-        v[ia], v[ja], w[ia], w[ja] = v1, v2, w1, w2
-        dt = 1.0 / (gas.kappa * g_max)
-        kick = rng.normal(size=(n, 2))
-        v += (kick - kick.mean(axis=0)) * math.sqrt(n / (n - 1) * H * dt / gas.mass)
-        accepted += int(acc.sum())
-    return accepted
-
-
-def time_granmf(gas, n, steps, repeat):
-    run_homogeneous(gas, n, steps, key=1, chunk=steps)  # compile (same shapes: cached below)
-    best = 0.0
-    for r in range(repeat):
-        t0 = time.perf_counter()
-        res = run_homogeneous(gas, n, steps, key=2 + r, chunk=steps)
-        best = max(best, int(res.collisions.sum()) / (time.perf_counter() - t0))
-    return best, res.acceptance()
-
-
-def time_numpy(gas, n, steps, repeat):
-    best = 0.0
-    for r in range(repeat):
-        t0 = time.perf_counter()
-        accepted = numpy_sampler(gas, n, steps, seed=r)
-        best = max(best, accepted / (time.perf_counter() - t0))
-    return best
+def run_granmf(n, steps, key):
+    return run_homogeneous(GAS, n, steps, key=key, chunk=steps)
 
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="N = 1e4 and 1e5 only")
-    parser.add_argument("--repeat", type=int, default=3, help="timed runs per sampler (best)")
+    parser.add_argument("--repeat", type=int, default=2, help="timed runs per sampler (best)")
     args = parser.parse_args(argv)
-    gas = HomogeneousGas(PAPER_MATERIAL, rule="walton", drive=H)
-    sizes = [(10_000, 2000, 60), (100_000, 400, 12), (1_000_000, 40, 3)]
+    sizes = [(10_000, 4000), (100_000, 1000), (1_000_000, 100)]
     if args.quick:
         sizes = sizes[:2]
-    print("accepted collisions per second, one core, float64, driven Walton disks")
-    print(f"{'N':>9} {'granmf (JAX)':>14} {'numpy':>12} {'ratio':>7} {'acceptance':>11}")
-    for n, steps_jax, steps_np in sizes:
-        jax_rate, acc = time_granmf(gas, n, steps_jax, args.repeat)
-        np_rate = time_numpy(gas, n, steps_np, args.repeat)
-        print(f"{n:>9} {jax_rate:>14.3g} {np_rate:>12.3g} {jax_rate / np_rate:>7.1f} {acc:>11.3f}")
+    print(
+        f"driven Walton disks, float64, one core (pinned, XLA one thread); {_timing.machine_note()}"
+    )
+    print("steady throughput, accepted collisions per second (best of the runs, compile excluded)")
+    head = (
+        f"{'N':>9} {'steps':>6} {'granmf (JAX)':>13} {'numpy':>10} {'ratio':>6} {'acceptance':>10}"
+    )
+    print(head)
+    for n, steps in sizes:
+        run_granmf(n, steps, 1)  # compile (same shapes: cached for the timed runs)
+        wj, cj, res = _timing.best_of(lambda n=n, steps=steps: run_granmf(n, steps, 2), args.repeat)
+        wn, cn, out = _timing.best_of(
+            lambda n=n, steps=steps: numpy_sampler(NP_GAS, n, steps), args.repeat
+        )
+        acc_jax = int(res.collisions.sum())
+        acc_np = out["accepted"] / (steps * (n // 2))
+        print(
+            f"{n:>9} {steps:>6} {acc_jax / cj:>10.3g} [{acc_jax / wj:.3g}] "
+            f"{out['accepted'] / cn:>10.3g} [{out['accepted'] / wn:.3g}] "
+            f"{cn / cj * acc_jax / out['accepted']:>6.1f} {res.acceptance():>6.3f}/{acc_np:.3f}"
+            f"  {res.steady()['ratio'][0]:.3f} / "
+            f"{steady_ratio(out['dt'], out['T_tr'], out['T_rot'])[0]:.3f}"
+        )
+    if not args.quick:
+        whole_run()
+
+
+_GRANMF_JOB = """
+import json
+from granmf import PAPER_MATERIAL
+from granmf.dsmc.homogeneous import HomogeneousGas, run_homogeneous
+gas = HomogeneousGas(PAPER_MATERIAL, rule="walton", drive={H!r})
+res = run_homogeneous(gas, {n}, {steps}, key=3)
+s = res.steady()["ratio"]
+print(json.dumps({{"accepted": int(res.collisions.sum()), "ratio": s}}))
+"""
+
+_NUMPY_JOB = """
+import json, sys
+sys.path.insert(0, {here!r})
+from _numpy_dsmc import numpy_sampler, steady_ratio
+out = numpy_sampler({gas!r}, {n}, {steps}, seed=3)
+s = steady_ratio(out["dt"], out["T_tr"], out["T_rot"])
+print(json.dumps({{"accepted": out["accepted"], "ratio": s}}))
+"""
+
+
+def whole_run(n=100_000, steps=4000):
+    """The typical job as a user runs it: a fresh process each, wall and CPU time."""
+    import os
+
+    here = os.path.dirname(os.path.abspath(__file__))
+    print(f"\nwhole run of a typical job (N = {n}, {steps} steps), fresh process each, one core")
+    print(f"{'':38s} {'wall':>7} {'CPU':>7} {'collisions/s':>13}  steady T_tr/T_rot")
+    granmf_code = _GRANMF_JOB.format(H=H, n=n, steps=steps)
+    with tempfile.TemporaryDirectory(prefix="granmf-bench-cache-") as cache:
+        runs = [
+            ("granmf, no compilation cache", granmf_code, {"GRANMF_NO_COMPILE_CACHE": "1"}),
+            (
+                "granmf, first run (empty cache)",
+                granmf_code,
+                {"GRANMF_NO_COMPILE_CACHE": "0", "GRANMF_CACHE_DIR": cache},
+            ),
+            (
+                "granmf, second run (cache filled)",
+                granmf_code,
+                {"GRANMF_NO_COMPILE_CACHE": "0", "GRANMF_CACHE_DIR": cache},
+            ),
+            ("numpy (tuned)", _NUMPY_JOB.format(here=here, gas=NP_GAS, n=n, steps=steps), {}),
+        ]
+        for name, code, env in runs:
+            wall, cpu, stdout = _timing.time_process(_timing.python_argv(code), env=env)
+            r = json.loads(stdout.strip().splitlines()[-1])
+            ratio, err = r["ratio"]
+            print(
+                f"{name:38s} {wall:6.1f}s {cpu:6.1f}s {r['accepted'] / wall:>13.3g}  "
+                f"{ratio:.3f} +- {err:.3f}"
+            )
+    sys.stdout.flush()
 
 
 if __name__ == "__main__":

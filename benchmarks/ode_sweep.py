@@ -1,13 +1,29 @@
-"""Benchmark: 10,000 parameter sets of Eq. (1) integrated to the driven steady state.
+"""Benchmark: 10,000 parameter sets of Eq. (1) integrated to the driven steady state, one core.
 
-granmf's :func:`granmf.meanfield.sweep` (jit + vmap, sharded over the JAX devices; the first
-call's compile time is reported separately) against a Python loop of
-``scipy.integrate.solve_ivp`` on the *same* problem: the same reduced log-variables system
-(``docs/meanfield.md``), the same coefficients (``granmf.models.coefficient_kernel``, scalar
-``math`` path), an explicit 5(4) Runge-Kutta pair (RK45 vs Tsit5) at the same ``rtol``/``atol``,
-and the same stopping rule (every rate per collision time below ``steady_tol``, as a terminal
-event).  The loop is timed on a subset and extrapolated linearly (it is a loop of identical,
-independent solves) unless ``--full``.
+granmf's :func:`granmf.meanfield.sweep` (jit + vmap, Tsit5) against two scipy baselines solving
+the *same* problem -- the reduced log-variables system (``docs/meanfield.md``), the same
+coefficients (``granmf.models.coefficient_kernel``), the same ``rtol``/``atol`` and stopping
+rule (every rate per collision time below ``steady_tol``, a terminal event):
+
+* **loop**: one ``scipy.integrate.solve_ivp`` call per set.  The coefficients are computed
+  once per set when the model's do not depend on ``T_rot/T_tr`` (models A, B, D), else at
+  every right-hand-side call (C, E).  Both RK45 and LSODA are timed on the same subset and
+  the faster one is the baseline.  The loop is timed on ``--subset`` sets and extrapolated
+  linearly (a loop of independent solves) unless ``--full``.
+* **stacked**: one ``solve_ivp`` (RK45) call on the stacked system of all sets with a
+  vectorised numpy right-hand side (coefficients as arrays, computed once), stopping when
+  every set is settled -- what a numpy user would try first for a sweep.  One step size for
+  all sets (set by the hardest one); scipy's error norm is the RMS over the ``2n`` unknowns,
+  so ``rtol`` and ``atol`` are divided by ``sqrt(2n)`` to bound each set's error as the
+  per-set solves do (with the plain tolerances one set's rates hover above ``steady_tol``
+  and the solve does not stop).  LSODA is not used here: it would build a dense
+  ``(2n x 2n)`` Jacobian.
+
+Fair timing: the process is pinned to one CPU and XLA runs one thread (``_timing.py``), so
+both sides use one core.  The sweep is timed after its first call (compile reported
+separately, the persistent compilation cache switched off so the compile is a real one);
+each side's best of ``--repeat`` runs is kept.  The physics (steady ``T_tr`` and
+``T_tr/T_rot``) of each implementation is printed next to the timings.
 
     python benchmarks/ode_sweep.py [--n 10000] [--model D] [--subset 300] [--full]
 """
@@ -16,18 +32,24 @@ from __future__ import annotations
 
 import argparse
 import math
-import time
+import os
 
-import numpy as np
-from scipy.integrate import solve_ivp
+import _timing
 
-from granmf import Material
-from granmf._jax import jax
-from granmf.meanfield import MeanFieldParams, sweep
-from granmf.models import coefficient_kernel, collision_prefactor
+_timing.pin_one_core()
+os.environ["GRANMF_NO_COMPILE_CACHE"] = "1"  # time a real compile
+
+import numpy as np  # noqa: E402
+from scipy.integrate import solve_ivp  # noqa: E402
+
+from granmf import Material  # noqa: E402
+from granmf.meanfield import MeanFieldParams, sweep  # noqa: E402
+from granmf.models import coefficient_kernel, collision_prefactor  # noqa: E402
 
 RTOL, ATOL, STEADY_TOL = 1e-8, 1e-10, 1e-7
 T0 = (1e-7, 0.0)  # J: a cold start without rotation
+Q, RADIUS, MASS, DIM = 0.5, 3e-3, 4.6e-4, 2
+R_INDEPENDENT = ("A", "B", "D")  # models whose coefficients do not depend on T_rot/T_tr
 
 
 def parameter_sets(n, seed=0):
@@ -41,22 +63,37 @@ def parameter_sets(n, seed=0):
     }
 
 
-def run_granmf(model, sets):
-    params = MeanFieldParams(Material(sets["e"], sets["beta0"], sets["mu"]), phi=sets["phi"])
+def run_granmf(model, sets, **options):
+    material = Material(sets["e"], sets["beta0"], sets["mu"], Q)
+    params = MeanFieldParams(material, sets["phi"], RADIUS, MASS, DIM)
     return sweep(
-        model, params, T0, drive=sets["drive"], rtol=RTOL, atol=ATOL, steady_tol=STEADY_TOL
+        model,
+        params,
+        T0,
+        drive=sets["drive"],
+        rtol=RTOL,
+        atol=ATOL,
+        steady_tol=STEADY_TOL,
+        **options,
     )
 
 
-def solve_one(model, e, beta0, mu, phi, drive, q=0.5, radius=3e-3, mass=4.6e-4):
-    """One set with solve_ivp: the reduced system with T_unit = (H/G)^{2/3} (h = 1)."""
-    kernel = coefficient_kernel(model, dim=2)
-    G = collision_prefactor(phi, radius=radius, mass=mass, dim=2)
+def _units(phi, drive):
+    """T_unit = (H/G)^{2/3} (J) of the reduced system (h = 1), and its initial state."""
+    G = collision_prefactor(phi, radius=RADIUS, mass=MASS, dim=DIM)
     T_unit = (drive / G) ** (2.0 / 3.0)
+    return T_unit, np.log(T0[0] / T_unit), T0[1] / T0[0]
+
+
+def solve_one(model, method, e, beta0, mu, phi, drive):
+    """One set with solve_ivp: (T_tr, T_rot) in J at the steady state."""
+    kernel = coefficient_kernel(model, dim=DIM)
+    T_unit, x0, r0 = _units(phi, drive)
+    fixed = kernel(e, beta0, mu, Q, 0.0) if model in R_INDEPENDENT else None
 
     def rhs(s, y):
         x, r = y
-        A, B, Bp, C = kernel(e, beta0, mu, q, max(r, 0.0))
+        A, B, Bp, C = fixed or kernel(e, beta0, mu, Q, max(r, 0.0))
         g, heat = math.exp(0.5 * x), math.exp(-x)
         cooling = A - B * r
         return [heat - g * cooling, g * (2.0 * (Bp - C * r) + r * cooling) - r * heat]
@@ -66,11 +103,59 @@ def solve_one(model, e, beta0, mu, phi, drive, q=0.5, radius=3e-3, mass=4.6e-4):
         return max(abs(f[0]), abs(f[1])) * math.exp(-0.5 * y[0]) - STEADY_TOL
 
     settled.terminal, settled.direction = True, -1
-    y0 = [math.log(T0[0] / T_unit), T0[1] / T0[0]]
-    sol = solve_ivp(rhs, (0.0, 1e15), y0, method="RK45", rtol=RTOL, atol=ATOL, events=settled)
+    sol = solve_ivp(rhs, (0.0, 1e15), [x0, r0], method=method, rtol=RTOL, atol=ATOL, events=settled)
     if sol.status != 1:
         raise RuntimeError(f"solve_ivp did not reach the steady state: {sol.message}")
-    return T_unit * math.exp(sol.y[0, -1]), sol.y[1, -1] * T_unit * math.exp(sol.y[0, -1])
+    T_tr = T_unit * math.exp(sol.y[0, -1])
+    return T_tr, sol.y[1, -1] * T_tr
+
+
+def solve_stacked(model, sets):
+    """All sets in one solve_ivp (RK45) call: (T_tr, T_rot) arrays in J, and the step count."""
+    n = len(sets["e"])
+    kernel = coefficient_kernel(model, dim=DIM)
+    T_unit, x0, r0 = _units(sets["phi"], sets["drive"])
+    args = (sets["e"], sets["beta0"], sets["mu"], Q)
+    fixed = kernel(*args, 0.0) if model in R_INDEPENDENT else None
+
+    def rhs(s, y):
+        x, r = y[:n], y[n:]
+        A, B, Bp, C = fixed or kernel(*args, np.maximum(r, 0.0))
+        g, heat = np.exp(0.5 * x), np.exp(-x)
+        cooling = A - B * r
+        return np.concatenate(
+            [heat - g * cooling, g * (2.0 * (Bp - C * r) + r * cooling) - r * heat]
+        )
+
+    def settled(s, y):
+        f = np.abs(rhs(s, y))
+        return np.max(np.maximum(f[:n], f[n:]) * np.exp(-0.5 * y[:n])) - STEADY_TOL
+
+    settled.terminal, settled.direction = True, -1
+    y0 = np.concatenate([x0, np.broadcast_to(r0, (n,))])
+    # scipy's error norm is the RMS over all 2n unknowns: scaling the tolerances by
+    # 1/sqrt(2n) bounds each set's error as in the per-set solves (with RTOL itself one set's
+    # error could be sqrt(2n) times larger, and its rates would hover above STEADY_TOL)
+    tight = 1.0 / math.sqrt(2 * n)
+    sol = solve_ivp(
+        rhs,
+        (0.0, 1e15),
+        y0,
+        method="RK45",
+        rtol=RTOL * tight,
+        atol=ATOL * tight,
+        events=settled,
+        t_eval=[],  # keep only the event's state, not every step's 2n values
+    )
+    if sol.status != 1:
+        raise RuntimeError(f"stacked solve_ivp did not reach the steady state: {sol.message}")
+    y = sol.y_events[0][0]
+    T_tr = T_unit * np.exp(y[:n])
+    return T_tr, y[n:] * T_tr, sol.nfev
+
+
+def _dev(a, b):
+    return float(np.max(np.abs(np.asarray(a) / np.asarray(b) - 1.0)))
 
 
 def main():
@@ -79,46 +164,75 @@ def main():
     parser.add_argument("--model", default="D")
     parser.add_argument("--subset", type=int, default=300, help="loop sets timed")
     parser.add_argument("--full", action="store_true", help="time the whole loop")
+    parser.add_argument("--repeat", type=int, default=3, help="timed runs of the sweep (best)")
     args = parser.parse_args()
     sets = parameter_sets(args.n)
+    cols = ("e", "beta0", "mu", "phi", "drive")
     print(
         f"{args.n} parameter sets, model {args.model}, rtol={RTOL:g} atol={ATOL:g} "
-        f"steady_tol={STEADY_TOL:g}, JAX devices: {len(jax.devices())}"
+        f"steady_tol={STEADY_TOL:g}; one core (pinned, XLA one thread); {_timing.machine_note()}"
     )
 
-    t = time.perf_counter()
-    first = run_granmf(args.model, sets)
-    t_first = time.perf_counter() - t
-    t = time.perf_counter()
-    result = run_granmf(args.model, sets)
-    t_run = time.perf_counter() - t
+    wall_first, cpu_first, first = _timing.best_of(lambda: run_granmf(args.model, sets), 1)
+    wall_run, t_run, result = _timing.best_of(lambda: run_granmf(args.model, sets), args.repeat)
     assert result.success.all()
-    print(
-        f"granmf sweep: compile {t_first - t_run:.2f} s (first call {t_first:.2f} s), "
-        f"run {t_run:.3f} s; steps per set mean {result.num_steps.mean():.0f}, "
-        f"max {result.num_steps.max()}"
-    )
     np.testing.assert_array_equal(first.T_tr, result.T_tr)
+    print("times: CPU s of the pinned process (wall s in brackets)")
+    print(
+        f"granmf sweep (Tsit5): first call {cpu_first:.2f} s [{wall_first:.2f}] (compile "
+        f"{cpu_first - t_run:.2f} s), then {t_run:.3f} s [{wall_run:.3f}]; steps per set "
+        f"mean {result.num_steps.mean():.0f}, max {result.num_steps.max()}"
+    )
 
     m = args.n if args.full else min(args.subset, args.n)
-    t = time.perf_counter()
-    loop = [
-        solve_one(args.model, *(sets[k][i] for k in ("e", "beta0", "mu", "phi", "drive")))
-        for i in range(m)
-    ]
-    t_loop = time.perf_counter() - t
-    t_loop_all = t_loop * args.n / m
-    how = "timed in full" if m == args.n else f"{m} sets timed, extrapolated x{args.n / m:g}"
-    print(f"solve_ivp loop: {t_loop_all:.1f} s ({how}; {1e3 * t_loop / m:.2f} ms per set)")
-    T_loop = np.array([v[0] for v in loop])
-    ratio_loop = np.array([v[0] / v[1] for v in loop])
-    dev_T = np.max(np.abs(result.T_tr[:m] / T_loop - 1))
-    dev_r = np.max(np.abs(result.ratio[:m] / ratio_loop - 1))
-    print(
-        f"agreement on the timed sets: max relative difference T_tr {dev_T:.1e}, "
-        f"T_tr/T_rot {dev_r:.1e}"
+    how = "timed in full" if m == args.n else f"{m} sets timed, x{args.n / m:g}"
+    loops = {}
+    for method in ("RK45", "LSODA"):
+        wall, cpu, out = _timing.best_of(
+            lambda method=method: [
+                solve_one(args.model, method, *(sets[k][i] for k in cols)) for i in range(m)
+            ],
+            1,
+        )
+        loops[method] = (cpu * args.n / m, np.array(out))
+        print(
+            f"solve_ivp loop, {method:5s}: {loops[method][0]:7.1f} s "
+            f"[{wall * args.n / m:.1f}] ({how}; {1e3 * cpu / m:.2f} ms per set)"
+        )
+    method = min(loops, key=lambda k: loops[k][0])
+    t_loop, loop = loops[method]
+
+    wall_st, t_stacked, (T_st, Trot_st, nfev_st) = _timing.best_of(
+        lambda: solve_stacked(args.model, sets), args.repeat
     )
-    print(f"speed-up granmf vs loop (after compile): {t_loop_all / t_run:.0f}x")
+    print(
+        f"stacked solve_ivp (RK45, {2 * args.n} unknowns): {t_stacked:.3f} s [{wall_st:.3f}], "
+        f"{nfev_st} right-hand-side calls"
+    )
+
+    print("physics: steady T_tr (J) and T_tr/T_rot of the first three sets")
+    for name, T_tr, ratio in (
+        ("granmf sweep", result.T_tr[:3], result.ratio[:3]),
+        (f"loop {method}", loop[:3, 0], loop[:3, 0] / loop[:3, 1]),
+        ("stacked", T_st[:3], T_st[:3] / Trot_st[:3]),
+    ):
+        print(
+            f"  {name:14s} T_tr "
+            + " ".join(f"{v:.8e}" for v in T_tr)
+            + "   T_tr/T_rot "
+            + " ".join(f"{v:.7f}" for v in ratio)
+        )
+    print(
+        f"max relative difference to granmf: loop ({m} sets) T_tr "
+        f"{_dev(result.T_tr[:m], loop[:, 0]):.1e}, ratio "
+        f"{_dev(result.ratio[:m], loop[:, 0] / loop[:, 1]):.1e}; stacked ({args.n} sets) T_tr "
+        f"{_dev(result.T_tr, T_st):.1e}, ratio {_dev(result.ratio, T_st / Trot_st):.1e}"
+    )
+    print(
+        f"speed-up of granmf (after compile) on one core: {t_loop / t_run:.0f}x the {method} "
+        f"loop, {t_stacked / t_run:.2f}x the stacked solve_ivp; including the compile: "
+        f"{t_loop / cpu_first:.0f}x and {t_stacked / cpu_first:.2f}x"
+    )
 
 
 if __name__ == "__main__":

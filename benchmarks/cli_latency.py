@@ -1,0 +1,49 @@
+"""Whole-process latency of short ``granmf`` commands, first and second run.
+
+Each command runs as a user runs it -- a fresh ``python -m granmf ...`` process, imports and
+JIT compiles included -- twice with the same, initially empty, temporary persistent
+compilation cache directory (``GRANMF_CACHE_DIR``): the first run compiles and fills the
+cache, the second finds the compiled programs there.  Not pinned: the process may use every
+CPU, as the command does for a user.  Prints wall and CPU (user + system) seconds; the
+best of ``--repeat`` second runs is kept.  ``granmf table2`` never imports JAX.
+
+    python benchmarks/cli_latency.py [--repeat 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+
+import _timing
+
+COMMANDS = [
+    ("table2", 1.0),
+    ("ode --model E --drive 2e-4", 2.5),
+    ("dsmc --rule walton --n 20000 --steps 3000 --drive 1e-4", 3.0),
+]
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=2, help="second runs timed (best)")
+    args = parser.parse_args(argv)
+    print(f"whole process, not pinned; {_timing.machine_note()}")
+    print(f"{'command':58s} {'first run':>17} {'second run':>17} {'target':>7}")
+    for command, target in COMMANDS:
+        argv_ = [sys.executable, "-m", "granmf", *command.split()]
+        with tempfile.TemporaryDirectory(prefix="granmf-cli-cache-") as cache:
+            env = {"GRANMF_CACHE_DIR": cache, "GRANMF_NO_COMPILE_CACHE": "0"}
+            w1, c1, out1 = _timing.time_process(argv_, env=env)
+            w2, c2, out2 = _timing.time_process(argv_, env=env, repeat=args.repeat)
+        same = "same output" if out1 == out2 else "OUTPUTS DIFFER"
+        print(
+            f"granmf {command:51s} {w1:6.2f}s ({c1:5.2f} CPU) {w2:6.2f}s ({c2:5.2f} CPU) "
+            f"{target:5.1f}s  {same}"
+        )
+        print("    last line: " + out2.strip().splitlines()[-1][:90])
+
+
+if __name__ == "__main__":
+    main()
