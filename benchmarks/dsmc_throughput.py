@@ -59,11 +59,12 @@ def main(argv=None) -> None:
     print(
         f"driven Walton disks, float64, one core (pinned, XLA one thread); {_timing.machine_note()}"
     )
-    print("steady throughput, accepted collisions per second (best of the runs, compile excluded)")
-    head = (
-        f"{'N':>9} {'steps':>6} {'granmf (JAX)':>13} {'numpy':>10} {'ratio':>6} {'acceptance':>10}"
+    print(
+        "steady throughput: accepted collisions per CPU second [per wall second], best of "
+        f"{args.repeat} runs, compile excluded;\nratio of the CPU rates; acceptance and "
+        "steady T_tr/T_rot (second half) granmf / numpy"
     )
-    print(head)
+    print(f"{'N':>9} {'steps':>6} {'granmf (JAX)':>21} {'numpy (tuned)':>21} {'ratio':>6}")
     for n, steps in sizes:
         run_granmf(n, steps, 1)  # compile (same shapes: cached for the timed runs)
         wj, cj, res = _timing.best_of(lambda n=n, steps=steps: run_granmf(n, steps, 2), args.repeat)
@@ -109,7 +110,7 @@ def whole_run(n=100_000, steps=4000):
 
     here = os.path.dirname(os.path.abspath(__file__))
     print(f"\nwhole run of a typical job (N = {n}, {steps} steps), fresh process each, one core")
-    print(f"{'':38s} {'wall':>7} {'CPU':>7} {'collisions/s':>13}  steady T_tr/T_rot")
+    print(f"{'':38s} {'wall':>7} {'CPU':>7} {'per CPU s':>13}  steady T_tr/T_rot")
     granmf_code = _GRANMF_JOB.format(H=H, n=n, steps=steps)
     with tempfile.TemporaryDirectory(prefix="granmf-bench-cache-") as cache:
         runs = [
@@ -131,7 +132,7 @@ def whole_run(n=100_000, steps=4000):
             r = json.loads(stdout.strip().splitlines()[-1])
             ratio, err = r["ratio"]
             print(
-                f"{name:38s} {wall:6.1f}s {cpu:6.1f}s {r['accepted'] / wall:>13.3g}  "
+                f"{name:38s} {wall:6.1f}s {cpu:6.1f}s {r['accepted'] / cpu:>13.3g}  "
                 f"{ratio:.3f} +- {err:.3f}"
             )
     sys.stdout.flush()

@@ -4,51 +4,77 @@
     python benchmarks/vibrated_cell_speed.py --full     # + the full ten-run table
 
 Prints, for n_sim = 1200, 2400, 4800 simulation particles, the time per step and the
-particle-steps per second (compile excluded), then the wall time of ``granmf table1 --quick
---run 3`` (compile included) and, with ``--full``, of the whole default table.  No baseline
-is timed: there is no other implementation of this simulation to compare with (the
-homogeneous sampler's benchmark compares against numpy).
+particle-steps per second on one core (pinned, XLA one thread; compile excluded; CPU
+seconds, wall in brackets) with the cold-zone ratios of the run, then the whole-process time
+of ``granmf table1 --quick --run 3`` as a user runs it (a fresh process, not pinned, imports
+and compile included): without the persistent compilation cache, then the second run with a
+filled cache; with ``--full``, the whole default table.  No baseline is timed: there is no
+other implementation of this simulation to compare with.
 """
 
 from __future__ import annotations
 
 import argparse
-import contextlib
-import io
-import time
+import os
+import sys
+import tempfile
 
-from granmf._jax import jax
-from granmf.cli import main
-from granmf.dsmc.cell import run
-from granmf.experiment import paper_cell
+import _timing
+
+_AFFINITY = os.sched_getaffinity(0)  # the CLI runs below are not pinned
+_timing.pin_one_core()
+os.environ["GRANMF_NO_COMPILE_CACHE"] = "1"  # in-process: real compiles, nothing written
+
+from granmf._jax import jax  # noqa: E402
+from granmf.dsmc.cell import run  # noqa: E402
+from granmf.experiment import paper_cell  # noqa: E402
 
 
-def throughput(n_sim: int) -> tuple[float, float]:
-    """(seconds per step, particle-steps per second) of run 3 of Table 1."""
+def throughput(n_sim: int):
+    """(CPU s per step, wall s per step, particle-steps per CPU s, result) of run 3."""
     kw = {"n_sim": n_sim, "transient": 0.0, "n_batches": 2}
     run(paper_cell(24), 3e-3, 15.0, jax.random.key(0), duration=0.3, **kw)  # compile
-    t0 = time.perf_counter()
-    res = run(paper_cell(24), 3e-3, 15.0, jax.random.key(0), duration=4.0, **kw)
-    elapsed = time.perf_counter() - t0
+    wall, cpu, res = _timing.best_of(
+        lambda: run(paper_cell(24), 3e-3, 15.0, jax.random.key(0), duration=4.0, **kw), 1
+    )
     steps = res.params["duration"] / res.params["dt"]
-    return elapsed / steps, n_sim * steps / elapsed
+    return cpu / steps, wall / steps, n_sim * steps / cpu, res
 
 
-def timed_cli(argv) -> float:
-    t0 = time.perf_counter()
-    with contextlib.redirect_stdout(io.StringIO()):
-        assert main(argv) == 0
-    return time.perf_counter() - t0
+def timed_cli(args, env):
+    """Whole-process (wall s, CPU s, last output line) of ``granmf <args>``, not pinned."""
+    os.sched_setaffinity(0, _AFFINITY)
+    try:
+        env = {**env, "XLA_FLAGS": ""}
+        wall, cpu, out = _timing.time_process([sys.executable, "-m", "granmf", *args], env=env)
+    finally:
+        _timing.pin_one_core()
+    return wall, cpu, out.strip().splitlines()[-1]
 
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--full", action="store_true", help="also time the full table")
     args = parser.parse_args()
+    print(f"one core (pinned, XLA one thread); {_timing.machine_note()}")
     for n in (1200, 2400, 4800):
-        per_step, rate = throughput(n)
-        print(f"n_sim = {n:5d}: {per_step * 1e3:6.3f} ms/step, {rate:.3g} particle-steps/s")
-    jax.clear_caches()
-    print(f"granmf table1 --quick --run 3: {timed_cli(['table1', '--quick', '--run', '3']):.1f} s")
+        cpu, wall, rate, res = throughput(n)
+        print(
+            f"n_sim = {n:5d}: {cpu * 1e3:6.3f} ms/step [{wall * 1e3:.3f}], {rate:.3g} "
+            f"particle-steps/s; cold zone T_y/T_x {res.cold['ratio_yx']:.2f}, "
+            f"T_tr/T_rot {res.cold['ratio_tr_rot']:.2f}"
+        )
+    quick = ["table1", "--quick", "--run", "3"]
+    with tempfile.TemporaryDirectory(prefix="granmf-cell-cache-") as cache:
+        cached = {"GRANMF_NO_COMPILE_CACHE": "0", "GRANMF_CACHE_DIR": cache}
+        for name, env in (
+            ("no compilation cache", {"GRANMF_NO_COMPILE_CACHE": "1"}),
+            ("first run, empty cache", cached),
+            ("second run, cache filled", cached),
+        ):
+            wall, cpu, last = timed_cli(quick, env)
+            print(f"granmf table1 --quick --run 3, {name}: {wall:.1f} s ({cpu:.1f} s CPU)")
+        print(f"    last line: {last[:100]}")
     if args.full:
-        print(f"granmf table1 (all ten runs): {timed_cli(['table1']) / 60:.1f} min")
+        wall, cpu, last = timed_cli(["table1"], {})
+        print(f"granmf table1 (all ten runs): {wall / 60:.1f} min ({cpu / 60:.1f} min CPU)")
