@@ -54,3 +54,12 @@ def test_cache_written_when_on_and_not_when_off(tmp_path):
     assert any(f.name.endswith("-cache") for f in files)
     printed, files = _compile_in_subprocess(tmp_path / "off", GRANMF_NO_COMPILE_CACHE="1")
     assert printed == "None" and files == []
+
+
+def test_users_own_jax_cache_dir_is_kept(tmp_path):
+    mine = tmp_path / "mine"
+    printed, files = _compile_in_subprocess(
+        tmp_path / "granmf", GRANMF_NO_COMPILE_CACHE="0", JAX_COMPILATION_CACHE_DIR=str(mine)
+    )
+    assert printed == str(mine) and files == []
+    assert any(f.name.endswith("-cache") for f in mine.iterdir())

@@ -39,21 +39,25 @@ def cache_dir(environ=None) -> Path:
 def enable_compile_cache(jax, environ=None) -> Path | None:
     """Point ``jax``'s persistent cache at :func:`cache_dir`; return it, or None if disabled.
 
+    A cache directory the user gave JAX itself (``JAX_COMPILATION_CACHE_DIR``) is kept.
+
     Every compiled program is cached (no minimum compile time or size): granmf's small jitted
     kernels each cost 0.1-1 s to compile, which is most of a short command's run time.
     """
     if cache_disabled(environ):
         jax.config.update("jax_enable_compilation_cache", False)
         return None
-    path = cache_dir(environ)
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-    except OSError:  # read-only home, say: run without the cache rather than fail
-        return None
-    jax.config.update("jax_compilation_cache_dir", str(path))
+    path = jax.config.jax_compilation_cache_dir  # set by the user (JAX_COMPILATION_CACHE_DIR)?
+    if not path:
+        path = cache_dir(environ)
+        try:
+            path.mkdir(parents=True, exist_ok=True)
+        except OSError:  # read-only home, say: run without the cache rather than fail
+            return None
+        jax.config.update("jax_compilation_cache_dir", str(path))
     jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
     jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
-    return path
+    return Path(path)
 
 
 def prefer_cacheable_programs(environ=None) -> bool:
