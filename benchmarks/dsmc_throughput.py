@@ -64,7 +64,9 @@ def main(argv=None) -> None:
         f"{args.repeat} runs, compile excluded;\nratio of the CPU rates; acceptance and "
         "steady T_tr/T_rot (second half) granmf / numpy"
     )
-    print(f"{'N':>9} {'steps':>6} {'granmf (JAX)':>21} {'numpy (tuned)':>21} {'ratio':>6}")
+    print(
+        f"{'N':>9} {'steps':>6} {'granmf (JAX)':>21} {'numpy (tuned)':>21} {'ratio':>6} {'acceptance':>11}  T_tr/T_rot"
+    )
     for n, steps in sizes:
         run_granmf(n, steps, 1)  # compile (same shapes: cached for the timed runs)
         wj, cj, res = _timing.best_of(lambda n=n, steps=steps: run_granmf(n, steps, 2), args.repeat)
