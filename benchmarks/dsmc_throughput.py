@@ -65,7 +65,8 @@ def main(argv=None) -> None:
         "steady T_tr/T_rot (second half) granmf / numpy"
     )
     print(
-        f"{'N':>9} {'steps':>6} {'granmf (JAX)':>21} {'numpy (tuned)':>21} {'ratio':>6} {'acceptance':>11}  T_tr/T_rot"
+        f"{'N':>9} {'steps':>6} {'granmf (JAX)':>21} {'numpy (tuned)':>21} {'ratio':>6} "
+        f"{'acceptance':>11}  T_tr/T_rot"
     )
     for n, steps in sizes:
         run_granmf(n, steps, 1)  # compile (same shapes: cached for the timed runs)
