@@ -1,0 +1,441 @@
+"""Exact event-driven MD of rough inelastic disks in a periodic square box (2D).
+
+``N`` equal disks (radius ``a``, mass ``m``, ``I = q m a^2``) in a periodic square of side
+``L = sqrt(N pi a^2 / phi)``, moving freely (and spinning at constant ``w``) between
+collisions applied by :func:`granmf.edmd._collide.collide_pair` (the physics of
+:func:`granmf.collide`; rules ``constant``, ``walton``, ``walton-translational``).
+
+Algorithm (``docs/edmd_box.md``)
+    Cell lists (square cells of side ``>= sigma = 2a``, doubly linked lists, ``O(N)``
+    memory); one predicted event per particle (its earliest pair collision with a particle in
+    the 3 x 3 neighbouring cells, minimum image, or its next cell crossing) kept in a complete
+    binary tournament tree; an event whose partner has collided since its prediction (per-
+    particle collision counters) is discarded and predicted again when it reaches the top.
+    Particles carry their own time (positions are updated only when they take part in an
+    event).  Everything float64, compiled with numba (imported only with this module).
+
+Driving (``drive = H`` > 0, J/s)
+    The white-noise thermostat of :mod:`granmf.dsmc.homogeneous` applied as kicks at fixed
+    times ``k dt_kick``: each velocity component receives a Gaussian increment of variance
+    ``(N/(N-1)) H dt_kick / m``, then the mean velocity is removed (total momentum stays
+    zero), so ``d T_tr/dt = H`` in the mean -- the ``H`` of Eq. (1).  All events are
+    predicted again after a kick (``O(N)``).  Herbst et al.'s random driving is not
+    implemented.
+
+Inelastic collapse (free cooling)
+    Optional TC model (Luding & McNamara, Granular Matter 1, 113 (1998)): a collision in
+    which either disk collided less than ``tc`` seconds before is elastic and smooth
+    (``e = 1``, ``beta = -1``).  ``tc = 0`` (default) is the exact dynamics; a run that
+    exceeds ``max_events`` in one sampling interval stops with :class:`ParameterError`.
+
+Temperatures: ``T_tr = m <v_x^2 + v_y^2>/2``, ``T_rot = I <w^2>`` (J per degree of freedom).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from ..collision import RULES
+from ..models import collision_prefactor
+from ..params import CLOSE_PACKING, Material, ParameterError, check_range
+from . import _box_kernel as _k
+from ._collide import RULE_CODES
+
+__all__ = ["Box", "BoxResult", "BoxState", "init", "positions", "run_box", "step"]
+
+
+def _check_int(name, value, lo):
+    if isinstance(value, bool) or not float(value).is_integer() or value < lo:
+        raise ParameterError(name, value, f"an integer >= {lo}")
+    return int(value)
+
+
+@dataclass(frozen=True)
+class Box:
+    """Parameters of a periodic box (immutable).
+
+    ``n`` disks at area fraction ``phi`` of :class:`granmf.Material` ``material``; ``radius``
+    (m), ``mass`` (kg), tangential ``rule``; ``drive`` ``H`` (J/s, 0 = free cooling) and the
+    kick interval ``dt_kick`` (s); ``tc`` (s) the TC-model time (0 = off); ``max_events``
+    events allowed per call of :func:`step`.
+    """
+
+    n: int
+    phi: float
+    material: Material
+    radius: float = 3.0e-3
+    mass: float = 4.6e-4
+    rule: str = "walton"
+    drive: float = 0.0
+    dt_kick: float = math.inf
+    tc: float = 0.0
+    max_events: int = 10**9
+
+    def __post_init__(self):
+        n = _check_int("n_particles", self.n, 2)
+        object.__setattr__(self, "n", n)
+        check_range("phi", self.phi, 0.0, CLOSE_PACKING[2], lo_open=True, hi_open=True)
+        if not isinstance(self.material, Material):
+            raise ParameterError("material", self.material, "a granmf.Material")
+        check_range("radius", self.radius, 0.0, math.inf, lo_open=True)
+        check_range("mass", self.mass, 0.0, math.inf, lo_open=True)
+        if self.rule not in RULES:
+            raise ParameterError("rule", self.rule, "{" + ", ".join(RULES) + "}")
+        check_range("drive", self.drive, 0.0, math.inf)
+        check_range("dt_kick", self.dt_kick, 0.0, math.inf, lo_open=True, allow_inf=True)
+        if self.drive > 0 and not math.isfinite(self.dt_kick):
+            raise ParameterError("dt_kick", self.dt_kick, "(0, inf) for a driven box")
+        check_range("tc", self.tc, 0.0, math.inf)
+        _check_int("max_events", self.max_events, 1)
+        k = math.ceil(math.sqrt(n))
+        if self.side / k < self.sigma:  # the initial lattice does not fit
+            raise ParameterError(
+                "phi", self.phi, f"<= {math.pi * n / (4 * k * k):.4g} for {n} disks (lattice start)"
+            )
+        if self.ncell < 3:
+            raise ParameterError(
+                "n_particles", n, f"more disks (a side of >= 3 cells of {self.sigma:g} m)"
+            )
+
+    @property
+    def side(self) -> float:
+        """Box side ``L`` (m)."""
+        return math.sqrt(self.n * math.pi * self.radius**2 / self.phi)
+
+    @property
+    def sigma(self) -> float:
+        """Disk diameter ``2a`` (m)."""
+        return 2.0 * self.radius
+
+    @property
+    def ncell(self) -> int:
+        """Cells per side (cell side ``>= sigma``, with a 1e-9 margin for rounding)."""
+        return int(self.side / (self.sigma * (1.0 + 1e-9)))
+
+    @property
+    def inertia(self) -> float:
+        """``I = q m a^2`` (kg m^2)."""
+        return self.material.q * self.mass * self.radius**2
+
+    def enskog_frequency(self, T_tr):
+        """Maxwellian Enskog collision frequency per particle, ``2 n sigma g2 sqrt(pi T/m)``
+        = ``G sqrt(T_tr)/2`` with ``G`` of Eq. (1) (1/s)."""
+        g = collision_prefactor(self.phi, radius=self.radius, mass=self.mass)
+        return 0.5 * g * np.sqrt(np.asarray(T_tr, float))
+
+    def _arrays(self):
+        m = self.material
+        fp = np.array(
+            [self.side, self.side / self.ncell, self.sigma, self.radius, self.mass, m.q, m.e,
+             m.beta0, m.mu, self.drive, self.dt_kick, self.tc]
+        )  # fmt: skip
+        p = 1 << max(1, (self.n - 1).bit_length())
+        ip = np.array([self.n, self.ncell, RULE_CODES[self.rule], p, self.max_events], np.int64)
+        return fp, ip
+
+
+@dataclass(frozen=True)
+class BoxState:
+    """State of a box: the kernel arrays (:mod:`granmf.edmd._box_kernel` layout) and the
+    state of the kicks' random generator (``numpy`` PCG64 ``bit_generator.state``)."""
+
+    F: np.ndarray = field(repr=False)
+    K: np.ndarray = field(repr=False)
+    head: np.ndarray = field(repr=False)
+    evt: np.ndarray = field(repr=False)
+    tree: np.ndarray = field(repr=False)
+    fs: np.ndarray = field(repr=False)
+    cs: np.ndarray = field(repr=False)
+    rng_state: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def t(self) -> float:
+        """Time (s)."""
+        return float(self.fs[_k.T_NOW])
+
+    @property
+    def v(self) -> np.ndarray:
+        """Velocities ``(N, 2)`` (m/s)."""
+        return self.F[:, 2:4].copy()
+
+    @property
+    def w(self) -> np.ndarray:
+        """Angular velocities ``(N,)`` (rad/s)."""
+        return self.F[:, 4].copy()
+
+    def copy(self) -> BoxState:
+        arrays = {k: getattr(self, k).copy() for k in ("F", "K", "head", "evt", "tree", "fs", "cs")}
+        return replace(self, **arrays)
+
+
+def positions(box: Box, state: BoxState) -> np.ndarray:
+    """Positions ``(N, 2)`` (m) at time ``state.t``, wrapped into ``[0, L)``."""
+    F = state.F
+    dt = state.t - F[:, 5]
+    return np.mod(F[:, 0:2] + F[:, 2:4] * dt[:, None], box.side)
+
+
+def _lattice(box: Box, rng) -> np.ndarray:
+    """Non-overlapping start: ``n`` random sites of a ``k x k`` square lattice, each jittered
+    uniformly by up to ``(spacing - sigma)/2`` per axis."""
+    k = math.ceil(math.sqrt(box.n))
+    s = box.side / k
+    sites = rng.choice(k * k, box.n, replace=False)
+    ij = np.stack([sites % k, sites // k], axis=1).astype(float)
+    jitter = 0.5 * (s - box.sigma) * (1.0 - 1e-9)
+    return np.mod((ij + 0.5) * s + rng.uniform(-jitter, jitter, (box.n, 2)), box.side)
+
+
+def _velocities(box: Box, rng, T_tr0: float, T_rot0: float):
+    """Gaussian velocities, zero total momentum, scaled to exactly ``T_tr0`` and ``T_rot0``."""
+    v = rng.standard_normal((box.n, 2))
+    v -= v.mean(axis=0)
+    v *= math.sqrt(T_tr0 / (0.5 * box.mass * np.mean(np.sum(v * v, axis=1))))
+    w = rng.standard_normal(box.n)
+    w *= math.sqrt(T_rot0 / (box.inertia * np.mean(w * w))) if T_rot0 > 0 else 0.0
+    return v, w
+
+
+def _fresh(box: Box, xy, v, w, rng_state: dict) -> BoxState:
+    n = box.n
+    fp, ip = box._arrays()
+    cx = np.minimum((xy[:, 0] / fp[1]).astype(np.int64), ip[1] - 1)
+    cy = np.minimum((xy[:, 1] / fp[1]).astype(np.int64), ip[1] - 1)
+    order = np.argsort(cy * ip[1] + cx, kind="stable")  # storage in cell order: locality
+    xy, v, w = xy[order], v[order], np.broadcast_to(w, (n,))[order]
+    F = np.zeros((n, 7))
+    F[:, 0:2] = xy
+    F[:, 2:4] = v
+    F[:, 4] = w
+    F[:, 6] = -math.inf
+    K = np.zeros((n, 7), np.int64)
+    head = np.full(box.ncell**2, -1, np.int64)
+    evt = np.full(ip[3], math.inf)
+    tree = np.zeros(2 * ip[3], np.int64)
+    _k.build_cells(F, K, head, ip[1], fp[1], n)
+    _k.predict_all(F, K, head, evt, tree, 0.0, fp, ip)
+    return BoxState(F, K, head, evt, tree, np.zeros(4), np.zeros(5, np.int64), rng_state)
+
+
+def init(box: Box, *, T_tr0: float, T_rot0: float, seed, melt: float = 10.0) -> BoxState:
+    """Initial state at ``t = 0``: disks placed without overlap, then ``melt`` collisions per
+    particle of elastic smooth dynamics (an equilibrium hard-disk fluid structure), then fresh
+    Gaussian velocities at exactly ``T_tr0``, ``T_rot0`` (J) with zero total momentum.
+    ``seed`` seeds :func:`numpy.random.default_rng`; the same seed gives the same state."""
+    check_range("T_tr0", T_tr0, 0.0, math.inf, lo_open=True)
+    check_range("T_rot0", T_rot0, 0.0, math.inf)
+    check_range("melt", melt, 0.0, math.inf)
+    rng = np.random.default_rng(seed)
+    xy = _lattice(box, rng)
+    v, w = _velocities(box, rng, T_tr0, T_rot0)
+    if melt > 0:
+        elastic = replace(box, material=Material(1.0, -1.0, 0.0, box.material.q), rule="constant",
+                          drive=0.0, dt_kick=math.inf, tc=0.0)  # fmt: skip
+        s = _fresh(elastic, xy, v, 0.0 * w, rng.bit_generator.state)
+        t_melt = melt / float(box.enskog_frequency(T_tr0))
+        s = step(elastic, s, t_melt)
+        xy = positions(box, s)
+        v, w = _velocities(box, rng, T_tr0, T_rot0)
+    return _fresh(box, xy, v, w, rng.bit_generator.state)
+
+
+def step(box: Box, state: BoxState, t_end: float) -> BoxState:
+    """The state advanced to time ``t_end`` (s, ``>= state.t``) by the compiled event loop;
+    ``state`` is not modified; the kicks of a driven box draw from the generator whose state
+    the state carries, so the same state gives the same numbers."""
+    if not t_end >= state.t:
+        raise ParameterError("t_end", t_end, f"[{state.t:g}, inf)")
+    s = state.copy()
+    fp, ip = box._arrays()
+    rng = np.random.default_rng()
+    rng.bit_generator.state = state.rng_state
+    done = _k.advance(s.F, s.K, s.head, s.evt, s.tree, s.fs, s.cs, fp, ip, float(t_end), rng)
+    if done < 0:
+        raise ParameterError(
+            "tc", box.tc, f"> 0 or max_events > {box.max_events} (inelastic collapse at "
+            f"t = {s.t:.6g} s: the events between two samples exceeded max_events)",
+        )  # fmt: skip
+    return replace(s, rng_state=rng.bit_generator.state)
+
+
+_SERIES = (
+    *("t", "T_tr", "T_rot", "v4", "vw", "collisions", "crossings", "kicks", "invalid"),
+    *("tc_collisions", "E_kin", "E_tr_lost", "E_rot_lost", "E_injected", "momentum"),
+)
+
+
+@dataclass(frozen=True)
+class BoxResult:
+    """Output of :func:`run_box`: series at ``n_samples + 1`` equally spaced times.
+
+    ``t`` (s), ``T_tr``, ``T_rot`` (J), ``v4`` = ``<|v|^4>``, ``vw`` = ``<|v|^2 w^2>``,
+    cumulative counts ``collisions``, ``crossings``, ``kicks``, ``invalid`` (discarded
+    predictions), ``tc_collisions``; energies (J, cumulative from t = 0): ``E_kin`` (total
+    kinetic energy), ``E_tr_lost``, ``E_rot_lost`` (dissipated by collisions),
+    ``E_injected`` (by the kicks); ``momentum`` ``|sum m v|`` (kg m/s).  ``state`` is the
+    final :class:`BoxState`.
+    """
+
+    box: Box
+    series: dict = field(repr=False)
+    state: BoxState = field(repr=False)
+    seed: object = None
+
+    def __getattr__(self, name):
+        if name in _SERIES:
+            return self.series[name]
+        raise AttributeError(name)
+
+    def energy_error(self) -> float:
+        """Largest ``|E(t) - E(0) - injected + dissipated| / E(0)`` over the samples."""
+        s = self.series
+        bal = s["E_kin"] - s["E_kin"][0] - s["E_injected"] + s["E_tr_lost"] + s["E_rot_lost"]
+        return float(np.max(np.abs(bal)) / s["E_kin"][0])
+
+    def collision_frequency(self):
+        """Collisions per particle per second between consecutive samples (1/s)."""
+        return 2.0 * np.diff(self.series["collisions"]) / (self.box.n * np.diff(self.series["t"]))
+
+    def steady(self, *, discard: float = 0.5, batches: int = 20) -> dict:
+        """Batch means ``{name: (mean, stderr)}`` over the samples after the first fraction
+        ``discard``: ``T_tr``, ``T_rot`` (J), ``ratio`` (``T_tr/T_rot`` of each batch),
+        ``collision_rate`` (1/s per particle), ``nu_enskog`` (``G sqrt(T_tr)/2`` at the batch
+        ``T_tr``), ``a2`` and ``corr_vw`` as in :meth:`granmf.DSMCResult.steady`."""
+        check_range("discard", discard, 0.0, 1.0, hi_open=True)
+        if isinstance(batches, bool) or int(batches) < 2:
+            raise ParameterError("batches", batches, "an integer >= 2")
+        s = self.series
+        intervals = s["t"].size - 1
+        start = int(discard * intervals)
+        per = (intervals - start) // batches
+        if per < 1:
+            raise ParameterError("batches", batches, f"<= {intervals - start} samples left")
+        sl = slice(start + 1, start + 1 + per * batches)  # sample k closes interval k
+
+        def b(name):
+            return s[name][sl].reshape(batches, per).mean(axis=1)
+
+        t_tr, t_rot, v4, vw = b("T_tr"), b("T_rot"), b("v4"), b("vw")
+        edges = start + per * np.arange(batches + 1)
+        rate = 2.0 * np.diff(s["collisions"][edges]) / (self.box.n * np.diff(s["t"][edges]))
+        v2 = 2.0 * t_tr / self.box.mass
+        w2 = t_rot / self.box.inertia
+        with np.errstate(divide="ignore", invalid="ignore"):  # smooth disks: T_rot = 0
+            values = self._values(t_tr, t_rot, rate, v4, vw, v2, w2)
+        with np.errstate(invalid="ignore"):
+            return {
+                k: (float(np.mean(v)), float(np.std(v, ddof=1) / math.sqrt(batches)))
+                for k, v in values.items()
+            }
+
+    def _values(self, t_tr, t_rot, rate, v4, vw, v2, w2):
+        return {
+            "T_tr": t_tr,
+            "T_rot": t_rot,
+            "ratio": t_tr / t_rot,
+            "collision_rate": rate,
+            "nu_enskog": self.box.enskog_frequency(t_tr),
+            "a2": 0.5 * v4 / v2**2 - 1.0,
+            "corr_vw": vw / (v2 * w2) - 1.0,
+        }
+
+    def summary(self, *, discard: float = 0.5, batches: int = 20) -> dict:
+        """JSON-ready summary: final ``t``, ``T_tr``, ``T_rot``, counts, ``energy_error``; for a
+        driven box also the steady ``ratio``, ``ratio_err``, ``T_tr``, ``T_rot`` (batch means)
+        and ``collision_rate``."""
+        s = self.series
+        out = {
+            "n": self.box.n,
+            "phi": self.box.phi,
+            "rule": self.box.rule,
+            "t": float(s["t"][-1]),
+            "T_tr": float(s["T_tr"][-1]),
+            "T_rot": float(s["T_rot"][-1]),
+            "collisions": int(s["collisions"][-1]),
+            "crossings": int(s["crossings"][-1]),
+            "kicks": int(s["kicks"][-1]),
+            "tc_collisions": int(s["tc_collisions"][-1]),
+            "energy_error": self.energy_error(),
+        }
+        if self.box.drive > 0:
+            st = self.steady(discard=discard, batches=batches)
+            out.update(
+                ratio=st["ratio"][0],
+                ratio_err=st["ratio"][1],
+                T_tr=st["T_tr"][0],
+                T_rot=st["T_rot"][0],
+                collision_rate=st["collision_rate"][0],
+            )
+        return out
+
+
+def _measure(box: Box, s: BoxState) -> dict:
+    v, w = s.F[:, 2:4], s.F[:, 4]
+    v2 = np.sum(v * v, axis=1)
+    return {
+        "t": s.t,
+        "T_tr": 0.5 * box.mass * np.mean(v2),
+        "T_rot": box.inertia * np.mean(w * w),
+        "v4": np.mean(v2 * v2),
+        "vw": np.mean(v2 * w * w),
+        "collisions": s.cs[_k.N_COLL],
+        "crossings": s.cs[_k.N_CROSS],
+        "kicks": s.cs[_k.N_KICKS],
+        "invalid": s.cs[_k.N_INVALID],
+        "tc_collisions": s.cs[_k.N_TC],
+        "E_kin": 0.5 * box.mass * np.sum(v2) + 0.5 * box.inertia * np.sum(w * w),
+        "E_tr_lost": s.fs[_k.E_TR_LOST],
+        "E_rot_lost": s.fs[_k.E_ROT_LOST],
+        "E_injected": s.fs[_k.E_INJECTED],
+        "momentum": box.mass * float(np.hypot(*np.sum(v, axis=0))),
+    }
+
+
+def run_box(
+    n_particles: int,
+    phi: float,
+    material: Material,
+    *,
+    T_tr0: float,
+    T_rot0: float,
+    duration: float,
+    n_samples: int,
+    seed,
+    radius: float = 3.0e-3,
+    mass: float = 4.6e-4,
+    rule: str = "walton",
+    drive=None,
+    dt_kick=None,
+    kicks_per_collision: float = 0.2,
+    tc: float = 0.0,
+    melt: float = 10.0,
+    max_events: int = 10**9,
+) -> BoxResult:
+    """Run a periodic box of ``n_particles`` disks at area fraction ``phi`` for ``duration``
+    seconds, sampling ``n_samples + 1`` equally spaced times (``t = 0`` included).
+
+    ``drive`` ``H`` (J/s; ``None``/0 free cooling) with kicks every ``dt_kick`` s (default:
+    ``kicks_per_collision`` times the Enskog collision time ``1/nu(T_tr0)``).  ``T_tr0``,
+    ``T_rot0`` (J) the initial temperatures, ``seed`` for :func:`numpy.random.default_rng`.
+    Other options as :class:`Box` and :func:`init`.  Returns a :class:`BoxResult`.
+    """
+    drive = 0.0 if drive is None else drive
+    check_range("T_tr0", T_tr0, 0.0, math.inf, lo_open=True)
+    check_range("duration", duration, 0.0, math.inf, lo_open=True)
+    n_samples = _check_int("n_samples", n_samples, 1)
+    check_range("kicks_per_collision", kicks_per_collision, 0.0, math.inf, lo_open=True)
+    if dt_kick is None:
+        probe = Box(n_particles, phi, material, radius=radius, mass=mass)
+        dt_kick = kicks_per_collision / float(probe.enskog_frequency(T_tr0)) if drive else math.inf
+    box = Box(n_particles, phi, material, radius=radius, mass=mass, rule=rule, drive=drive,
+              dt_kick=dt_kick, tc=tc, max_events=max_events)  # fmt: skip
+    s = init(box, T_tr0=T_tr0, T_rot0=T_rot0, seed=seed, melt=melt)
+    rows = [_measure(box, s)]
+    for k in range(1, n_samples + 1):
+        s = step(box, s, duration * k / n_samples)
+        rows.append(_measure(box, s))
+    series = {name: np.array([r[name] for r in rows]) for name in _SERIES}
+    return BoxResult(box, series, s, seed)

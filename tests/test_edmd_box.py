@@ -1,0 +1,253 @@
+"""Event-driven MD of rough disks in a periodic box (granmf.edmd.box).
+
+Exact conservation laws (elastic disks, smooth and perfectly rough), no overlap (all pairs,
+minimum image), free cooling against Haff's law and the model ODE (Eq. (1), same g2), the
+driven steady T_tr/T_rot against the homogeneous DSMC (dilute: they must agree) and models
+A, D, E (printed), the collision frequency against Enskog's.  Statistical tolerances are 5
+standard errors (replicas or batch means); ``pytest -s`` prints every figure quoted in
+``docs/edmd_box.md``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from granmf import PAPER_MATERIAL, Material, ParameterError, steady_state_ratio
+from granmf.edmd import box as eb
+from helpers import assert_statistically_close
+
+ELASTIC_SMOOTH = Material(1.0, -1.0, 0.0, 0.5)
+ELASTIC_ROUGH = Material(1.0, 1.0, math.inf, 0.5)
+T0 = 1e-5  # J
+
+
+def _min_distance(box, state) -> float:
+    """Smallest centre distance over all pairs (minimum image), in units of sigma."""
+    x = eb.positions(box, state)
+    d = x[:, None, :] - x[None, :, :]
+    d -= box.side * np.round(d / box.side)
+    r = np.hypot(d[..., 0], d[..., 1])
+    np.fill_diagonal(r, np.inf)
+    return float(r.min() / box.sigma)
+
+
+def _energy(box, state) -> float:
+    v, w = state.v, state.w
+    return 0.5 * box.mass * np.sum(v * v) + 0.5 * box.inertia * np.sum(w * w)
+
+
+@pytest.mark.parametrize("material", [ELASTIC_SMOOTH, ELASTIC_ROUGH], ids=["beta-1", "beta+1"])
+def test_elastic_disks_conserve_energy_and_momentum_without_overlap(material):
+    box = eb.Box(200, 0.3, material, rule="constant")
+    s = eb.init(box, T_tr0=T0, T_rot0=0.3 * T0, seed=1)
+    e0, p_scale = _energy(box, s), box.mass * math.sqrt(box.n * 2 * T0 / box.mass)
+    dist, t = [], 0.0
+    while s.cs[1] < 1_000_000:
+        t += 10.0
+        s = eb.step(box, s, t)
+        dist.append(_min_distance(box, s))
+    drift = abs(_energy(box, s) / e0 - 1.0)
+    momentum = float(np.hypot(*np.sum(s.v, axis=0))) * box.mass / p_scale
+    print(f"\n{material}: {s.cs[1]} collisions, {s.cs[2]} crossings, |dE/E| = {drift:.2e}, "
+          f"|P| = {momentum:.1e} (thermal units), min distance {min(dist):.12f} sigma")  # fmt: skip
+    assert drift < 1e-10
+    assert momentum < 1e-10
+    assert min(dist) >= 1.0 - 1e-9
+    assert abs(s.fs[1] + s.fs[2]) < 1e-10 * e0  # nothing dissipated
+
+
+def test_no_overlap_dense_inelastic_rough_driven():
+    r = eb.run_box(150, 0.5, PAPER_MATERIAL, rule="walton", drive=5e-4, T_tr0=T0, T_rot0=T0,
+                   duration=0.2, n_samples=10, seed=2)  # fmt: skip
+    box, s, dist = r.box, r.state, []
+    for k in range(200):
+        s = eb.step(box, s, 0.2 + 1e-3 * (k + 1))
+        dist.append(_min_distance(box, s))
+    print(f"\ndense driven: {s.cs[1]} collisions, min distance {min(dist):.12f} sigma")
+    assert min(dist) >= 1.0 - 1e-9
+    assert r.energy_error() < 1e-9
+    assert np.all(r.momentum < 1e-12 * box.mass * math.sqrt(box.n * 2 * T0 / box.mass))
+
+
+def test_same_seed_same_numbers_and_step_is_pure():
+    kw = dict(rule="walton", drive=1e-4, T_tr0=T0, T_rot0=T0, duration=0.2, n_samples=4)
+    a = eb.run_box(100, 0.2, PAPER_MATERIAL, seed=5, **kw)
+    b = eb.run_box(100, 0.2, PAPER_MATERIAL, seed=5, **kw)
+    c = eb.run_box(100, 0.2, PAPER_MATERIAL, seed=6, **kw)
+    for name in ("T_tr", "T_rot", "collisions", "E_injected"):
+        np.testing.assert_array_equal(a.series[name], b.series[name])
+    assert not np.array_equal(a.T_tr, c.T_tr)
+    before = a.state.F.copy()
+    later = eb.step(a.box, a.state, 0.3)
+    np.testing.assert_array_equal(a.state.F, before)
+    assert later.t == 0.3 and a.state.t == 0.2
+
+
+def _cooling(material, rule, *, phi=0.05, n=1000, replicas=12, collisions=4.0, ode=True):
+    """Free cooling from (T0, T0/4): replicas of T_tr(t), T_rot(t) and the ODE's (Eq. (1),
+    model A for the constant rule, E for Walton's, the same Henderson g2)."""
+    from granmf.meanfield import MeanFieldParams, solve_temperatures
+
+    rot0 = 0.25 * T0 if material.beta0 > -1 else 0.0
+    duration = collisions / float(eb.Box(n, phi, material).enskog_frequency(T0))
+    kw = dict(rule=rule, T_tr0=T0, T_rot0=rot0, duration=duration, n_samples=8)
+    runs = [eb.run_box(n, phi, material, seed=s, **kw) for s in range(replicas)]
+    t = runs[0].t
+    if not ode:
+        return runs, t, None, None
+    model = "A" if rule == "constant" else "E"
+    sol = solve_temperatures(model, MeanFieldParams(material, phi), (T0, rot0), t1=t[-1], saveat=t)
+    return runs, t, np.asarray(sol.T_tr), np.asarray(sol.T_rot)
+
+
+def _rel(series, ref):
+    dev = np.array(series) / ref - 1.0
+    return dev.mean(axis=0), dev.std(axis=0, ddof=1) / math.sqrt(dev.shape[0])
+
+
+def test_free_cooling_smooth_follows_haff_law():
+    material = Material(0.9, -1.0, 0.0, 0.5)
+    runs, t, _, _ = _cooling(material, "constant", ode=False)
+    nu0 = float(runs[0].box.enskog_frequency(T0))
+    haff = T0 / (1.0 + 0.25 * (1 - material.e**2) * nu0 * t) ** 2  # dT/dt = -(1-e^2)/4 G T^3/2
+    mean, err = _rel([r.T_tr for r in runs], haff)
+    print(
+        "\nsmooth e=0.9, EDMD/Haff - 1 (%):", np.round(100 * mean, 2), "+-", np.round(100 * err, 2)
+    )
+    assert_statistically_close(mean[1:], 0.0, err[1:])
+    assert haff[-1] < 0.75 * T0  # it did cool
+    assert all(r.energy_error() < 1e-10 for r in runs)
+
+
+@pytest.mark.parametrize(
+    "material, rule",
+    [(Material(0.9, 0.4, math.inf, 0.5), "constant"), (Material(0.9, 0.4, 0.3, 0.5), "walton")],
+    ids=["constant-A", "walton-E"],
+)
+def test_free_cooling_rough_follows_model_ode(material, rule):
+    runs, _, ode_tr, ode_rot = _cooling(material, rule)
+    for name, ref in (("T_tr", ode_tr), ("T_rot", ode_rot)):
+        mean, err = _rel([r.series[name] for r in runs], ref)
+        print(f"\n{rule} {name}: EDMD/ODE - 1 (%)", np.round(100 * mean, 2), "+-",
+              np.round(100 * err, 2))  # fmt: skip
+        assert_statistically_close(mean[1:], 0.0, err[1:])
+    assert ode_tr[-1] < 0.75 * T0
+
+
+def _dsmc_ratio(rule, n, phi, drive, T_tr, T_rot):
+    from granmf.dsmc import homogeneous as hg
+
+    gas = hg.HomogeneousGas(PAPER_MATERIAL, rule=rule, drive=drive, phi=phi)
+    res = hg.run_homogeneous(gas, n, 2000, key=5, chunk=1000, T_tr=T_tr, T_rot=T_rot)
+    return res.steady(discard=0.3)
+
+
+def _injection_check(r):
+    """The thermostat injects H per particle and second (d T_tr/dt = H): the injected energy
+    is ``N H t`` with relative standard error ``sqrt(2 T_tr / (N H t))`` (the ``v . kick``
+    term; the kicks' own chi-square spread is smaller)."""
+    box, t = r.box, r.t[-1] - r.t[0]
+    expected = box.n * box.drive * t
+    stderr = math.sqrt(2.0 * float(np.mean(r.T_tr)) * box.n * box.drive * t)
+    assert_statistically_close(r.E_injected[-1] - r.E_injected[0], expected, stderr)
+    assert r.energy_error() < 1e-9
+
+
+def test_driven_dilute_ratio_agrees_with_dsmc_and_models_are_reported():
+    m = PAPER_MATERIAL
+    n, phi, drive, T_tr, T_rot = 1000, 0.02, 4e-5, 2.7e-5, 5e-6
+    duration = 150.0 / float(eb.Box(n, phi, m).enskog_frequency(T_tr))
+    r = eb.run_box(n, phi, m, rule="walton", drive=drive, T_tr0=T_tr, T_rot0=T_rot,
+                   duration=duration, n_samples=400, seed=3)  # fmt: skip
+    s = r.steady(discard=0.2)
+    d = _dsmc_ratio("walton", n, phi, drive, T_tr, T_rot)
+    models = {k: steady_state_ratio(k, e=m.e, beta0=m.beta0, mu=m.mu, q=m.q) for k in "ADE"}
+    print(f"\nwalton phi={phi} N={n}: EDMD {s['ratio'][0]:.3f} +- {s['ratio'][1]:.3f}, "
+          f"DSMC {d['ratio'][0]:.3f} +- {d['ratio'][1]:.3f}, models {models}; "
+          f"EDMD a2 {s['a2'][0]:+.4f} corr_vw {s['corr_vw'][0]:+.3f}, DSMC a2 {d['a2'][0]:+.4f} "
+          f"corr_vw {d['corr_vw'][0]:+.3f}; rate/Enskog "
+          f"{s['collision_rate'][0] / s['nu_enskog'][0]:.4f}")  # fmt: skip
+    assert_statistically_close(
+        s["ratio"][0], d["ratio"][0], math.hypot(s["ratio"][1], d["ratio"][1])
+    )
+    _injection_check(r)
+
+
+@pytest.mark.parametrize("rule, model", [("constant", "A"), ("walton", "E")])
+def test_driven_at_the_papers_packing_is_reported(rule, model):
+    """phi = 0.166: the spatial correlations raise the collision rate above Enskog's and the
+    ratio above the DSMC's (printed; the assertions are the exact energy budget)."""
+    m = PAPER_MATERIAL
+    r = eb.run_box(1000, 0.166, m, rule=rule, drive=1e-4, T_tr0=1e-5, T_rot0=5e-6, duration=6.0,
+                   n_samples=300, seed=4)  # fmt: skip
+    s = r.steady(discard=0.2)
+    model_ratio = steady_state_ratio(model, e=m.e, beta0=m.beta0, mu=m.mu, q=m.q)
+    print(f"\n{rule} phi=0.166 N=1000: EDMD ratio {s['ratio'][0]:.3f} +- {s['ratio'][1]:.3f} "
+          f"(model {model} {model_ratio:.3f}), rate/Enskog "
+          f"{s['collision_rate'][0] / s['nu_enskog'][0]:.4f} +- "
+          f"{s['collision_rate'][1] / s['nu_enskog'][0]:.4f}, a2 {s['a2'][0]:+.4f}, "
+          f"corr_vw {s['corr_vw'][0]:+.3f}, {r.summary()['collisions']} collisions")  # fmt: skip
+    _injection_check(r)
+
+
+@pytest.mark.parametrize("phi", [0.05, 0.2, 0.4])
+def test_collision_frequency_is_enskogs_with_g2(phi):
+    from granmf.dsmc.homogeneous import enskog_collision_frequency
+
+    nu = enskog_collision_frequency(T0, phi=phi, radius=3e-3, mass=4.6e-4)
+    r = eb.run_box(1000, phi, ELASTIC_SMOOTH, rule="constant", T_tr0=T0, T_rot0=0.0,
+                   duration=100.0 / float(nu), n_samples=200, seed=2, melt=20.0)  # fmt: skip
+    rate, err = r.steady(discard=0.0)["collision_rate"]
+    print(f"\nphi={phi}: EDMD {rate:.3f} +- {err:.3f} /s, Enskog (Henderson g2) {float(nu):.3f} /s,"
+          f" ratio {rate / float(nu):.4f}")  # fmt: skip
+    assert_statistically_close(rate, float(nu), err)
+
+
+def test_tc_model_makes_repeated_collisions_elastic_and_collapse_is_refused():
+    m = Material(0.5, -1.0, 0.0, 0.5)
+    r = eb.run_box(200, 0.3, m, rule="constant", T_tr0=T0, T_rot0=0.0, duration=2.0, n_samples=20,
+                   seed=1, tc=1e9)  # fmt: skip
+    lost = r.E_tr_lost
+    assert r.tc_collisions[-1] > 0.9 * r.collisions[-1]
+    # once every disk has collided, every collision is elastic: no more loss
+    assert lost[-1] > 0 and abs(lost[-1] - lost[-5]) < 1e-12 * lost[-1]
+    assert r.energy_error() < 1e-10
+    with pytest.raises(ParameterError, match="collapse"):
+        eb.run_box(200, 0.3, m, rule="constant", T_tr0=T0, T_rot0=0.0, duration=2.0,
+                   n_samples=2, seed=1, max_events=100)  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        (dict(n_particles=-5), "n_particles"),
+        (dict(n_particles=2.5), "n_particles"),
+        (dict(phi=0.95), "phi"),
+        (dict(phi=0.0), "phi"),
+        (dict(n_particles=5, phi=0.7), "phi"),  # more disks than fit in the lattice start
+        (dict(n_particles=4, phi=0.5), "n_particles"),  # box narrower than 3 cells
+        (dict(material=(0.9, 0.5)), "material"),
+        (dict(rule="sticky"), "rule"),
+        (dict(drive=-1.0), "drive"),
+        (dict(T_tr0=0.0), "T_tr0"),
+        (dict(T_rot0=-1.0), "T_rot0"),
+        (dict(duration=0.0), "duration"),
+        (dict(n_samples=0), "n_samples"),
+        (dict(tc=-1.0), "tc"),
+        (dict(drive=1e-4, dt_kick=0.0), "dt_kick"),
+        (dict(radius=0.0), "radius"),
+    ],
+)
+def test_bad_input_is_refused(kwargs, name):
+    args = dict(n_particles=100, phi=0.2, material=PAPER_MATERIAL, T_tr0=T0, T_rot0=T0,
+                duration=0.1, n_samples=2, seed=0)  # fmt: skip
+    args.update(kwargs)
+    n, phi, material = args.pop("n_particles"), args.pop("phi"), args.pop("material")
+    with pytest.raises(ParameterError) as info:
+        eb.run_box(n, phi, material, **args)
+    assert info.value.name == name
+    with pytest.raises(ParameterError):
+        eb.Box(100, 0.2, PAPER_MATERIAL, drive=1e-4)  # driven without a kick interval
