@@ -47,6 +47,10 @@ from ._collide import RULE_CODES
 __all__ = ["Box", "BoxResult", "BoxState", "init", "positions", "run_box", "step"]
 
 
+#: target mean number of disks per cell (measured optimum of collisions/s at phi = 0.02-0.3)
+_OCCUPANCY = 0.25
+
+
 def _check_int(name, value, lo):
     if isinstance(value, bool) or not float(value).is_integer() or value < lo:
         raise ParameterError(name, value, f"an integer >= {lo}")
@@ -112,8 +116,11 @@ class Box:
 
     @property
     def ncell(self) -> int:
-        """Cells per side (cell side ``>= sigma``, with a 1e-9 margin for rounding)."""
-        return int(self.side / (self.sigma * (1.0 + 1e-9)))
+        """Cells per side: as many as hold about ``_OCCUPANCY`` disks each on average (fewer
+        cell crossings in a dilute gas), but never cells narrower than ``sigma`` (1e-9
+        margin for rounding) nor fewer than 3 per side."""
+        fit = int(self.side / (self.sigma * (1.0 + 1e-9)))
+        return min(fit, max(3, int(math.sqrt(self.n / _OCCUPANCY))))
 
     @property
     def inertia(self) -> float:
