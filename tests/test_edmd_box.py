@@ -45,7 +45,7 @@ def test_elastic_disks_conserve_energy_and_momentum_without_overlap(material):
     s = eb.init(box, T_tr0=T0, T_rot0=0.3 * T0, seed=1)
     e0, p_scale = _energy(box, s), box.mass * math.sqrt(box.n * 2 * T0 / box.mass)
     dist, t = [], 0.0
-    while s.cs[1] < 1_000_000:
+    while s.cs[1] + s.cs[2] < 1_000_000:  # events: collisions + cell crossings
         t += 10.0
         s = eb.step(box, s, t)
         dist.append(_min_distance(box, s))
@@ -177,19 +177,33 @@ def test_driven_dilute_ratio_agrees_with_dsmc_and_models_are_reported():
 
 
 @pytest.mark.parametrize("rule, model", [("constant", "A"), ("walton", "E")])
-def test_driven_at_the_papers_packing_is_reported(rule, model):
-    """phi = 0.166: the spatial correlations raise the collision rate above Enskog's and the
-    ratio above the DSMC's (printed; the assertions are the exact energy budget)."""
-    m = PAPER_MATERIAL
-    r = eb.run_box(1000, 0.166, m, rule=rule, drive=1e-4, T_tr0=1e-5, T_rot0=5e-6, duration=6.0,
+def test_driven_at_the_papers_packing_pair_correlations_raise_the_ratio(rule, model):
+    """phi = 0.166: the EDMD ratio is well above the model's, and the molecular-chaos balance
+    (granmf.balance_ratio) evaluated on the EDMD's own velocities gives the mean-field value
+    back: the excess is carried by pre-collision pair correlations, not by the single-
+    particle distribution (a2, corr_vw).  Numbers printed for docs/edmd_box.md."""
+    from granmf.dsmc import homogeneous as hg
+
+    m, n, phi, T = PAPER_MATERIAL, 1000, 0.166, 1.2e-5
+    r = eb.run_box(n, phi, m, rule=rule, drive=1e-4, T_tr0=T, T_rot0=T / 1.8, duration=6.0,
                    n_samples=300, seed=4)  # fmt: skip
     s = r.steady(discard=0.2)
+    states, st = [], r.state
+    for _ in range(5):  # five states a few collision times apart, pooled
+        st = eb.step(r.box, st, st.t + 0.1)
+        states.append(st)
+    v = np.concatenate([x.v for x in states])
+    w = np.concatenate([x.w for x in states])
+    gas = hg.HomogeneousGas(m, rule=rule, drive=1e-4, phi=phi)
+    chaos = hg.balance_ratio(gas, v, w, pairs=100_000, seed=1)
     model_ratio = steady_state_ratio(model, e=m.e, beta0=m.beta0, mu=m.mu, q=m.q)
-    print(f"\n{rule} phi=0.166 N=1000: EDMD ratio {s['ratio'][0]:.3f} +- {s['ratio'][1]:.3f} "
+    print(f"\n{rule} phi=0.166 N={n}: EDMD ratio {s['ratio'][0]:.3f} +- {s['ratio'][1]:.3f}, "
+          f"molecular-chaos balance on its states {chaos[0]:.3f} +- {chaos[1]:.3f} "
           f"(model {model} {model_ratio:.3f}), rate/Enskog "
           f"{s['collision_rate'][0] / s['nu_enskog'][0]:.4f} +- "
           f"{s['collision_rate'][1] / s['nu_enskog'][0]:.4f}, a2 {s['a2'][0]:+.4f}, "
           f"corr_vw {s['corr_vw'][0]:+.3f}, {r.summary()['collisions']} collisions")  # fmt: skip
+    assert s["ratio"][0] - chaos[0] > 5.0 * math.hypot(s["ratio"][1], chaos[1])
     _injection_check(r)
 
 

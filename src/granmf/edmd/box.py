@@ -416,7 +416,7 @@ def run_box(
     rule: str = "walton",
     drive=None,
     dt_kick=None,
-    kicks_per_collision: float = 0.2,
+    collisions_per_kick: float = 0.2,
     tc: float = 0.0,
     melt: float = 10.0,
     max_events: int = 10**9,
@@ -425,7 +425,7 @@ def run_box(
     seconds, sampling ``n_samples + 1`` equally spaced times (``t = 0`` included).
 
     ``drive`` ``H`` (J/s; ``None``/0 free cooling) with kicks every ``dt_kick`` s (default:
-    ``kicks_per_collision`` times the Enskog collision time ``1/nu(T_tr0)``).  ``T_tr0``,
+    ``collisions_per_kick`` times the Enskog collision time ``1/nu(T_tr0)``).  ``T_tr0``,
     ``T_rot0`` (J) the initial temperatures, ``seed`` for :func:`numpy.random.default_rng`.
     Other options as :class:`Box` and :func:`init`.  Returns a :class:`BoxResult`.
     """
@@ -433,10 +433,10 @@ def run_box(
     check_range("T_tr0", T_tr0, 0.0, math.inf, lo_open=True)
     check_range("duration", duration, 0.0, math.inf, lo_open=True)
     n_samples = _check_int("n_samples", n_samples, 1)
-    check_range("kicks_per_collision", kicks_per_collision, 0.0, math.inf, lo_open=True)
+    check_range("collisions_per_kick", collisions_per_kick, 0.0, math.inf, lo_open=True)
     if dt_kick is None:
         probe = Box(n_particles, phi, material, radius=radius, mass=mass)
-        dt_kick = kicks_per_collision / float(probe.enskog_frequency(T_tr0)) if drive else math.inf
+        dt_kick = collisions_per_kick / float(probe.enskog_frequency(T_tr0)) if drive else math.inf
     box = Box(n_particles, phi, material, radius=radius, mass=mass, rule=rule, drive=drive,
               dt_kick=dt_kick, tc=tc, max_events=max_events)  # fmt: skip
     s = init(box, T_tr0=T_tr0, T_rot0=T_rot0, seed=seed, melt=melt)
