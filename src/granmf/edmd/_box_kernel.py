@@ -29,6 +29,45 @@ T_NOW, E_TR_LOST, E_ROT_LOST, E_INJECTED = 0, 1, 2, 3
 N_KICKS, N_COLL, N_CROSS, N_INVALID, N_TC = 0, 1, 2, 3, 4
 
 
+@njit(cache=True, inline="always")
+def _image(d, L):
+    """Minimum image of a coordinate difference ``d`` (``|d| < L`` assumed)."""
+    if d > 0.5 * L:
+        return d - L
+    if d < -0.5 * L:
+        return d + L
+    return d
+
+
+@njit(cache=True, inline="always")
+def _move(F, k, t):
+    """Bring particle ``k``'s position to time ``t``."""
+    dtl = t - F[k, 5]
+    F[k, 0] += F[k, 2] * dtl
+    F[k, 1] += F[k, 3] * dtl
+    F[k, 5] = t
+
+
+@njit(cache=True, inline="always")
+def _next_cell(ci, v, nc, L):
+    """Cell index after crossing along one axis at velocity ``v``, and the position shift
+    (``-L``/``+L`` through the periodic edge, else 0)."""
+    if v > 0.0:
+        return (0, -L) if ci + 1 == nc else (ci + 1, 0.0)
+    return (nc - 1, L) if ci == 0 else (ci - 1, 0.0)
+
+
+@njit(cache=True, inline="always")
+def _exit_time(p, v, ci, cw):
+    """Time until a coordinate ``p`` moving at ``v`` leaves cell ``ci`` of width ``cw``
+    (``>= 0``; ``inf`` at rest)."""
+    if v > 0.0:
+        return max(((ci + 1) * cw - p) / v, 0.0)
+    if v < 0.0:
+        return max((ci * cw - p) / v, 0.0)
+    return math.inf
+
+
 @njit(cache=True)
 def predict(i, t, F, K, head, evt, nc, L, cw, sigma):
     """Earliest event of particle ``i`` after time ``t`` (pair collision or cell crossing)."""
@@ -36,7 +75,6 @@ def predict(i, t, F, K, head, evt, nc, L, cw, sigma):
     xi = F[i, 0] + F[i, 2] * dtl
     yi = F[i, 1] + F[i, 3] * dtl
     vxi, vyi = F[i, 2], F[i, 3]
-    half = 0.5 * L
     best = math.inf
     kind = 0
     partner = -1
@@ -51,36 +89,18 @@ def predict(i, t, F, K, head, evt, nc, L, cw, sigma):
             while j >= 0:
                 if j != i:
                     dtj = t - F[j, 5]
-                    dx = xi - (F[j, 0] + F[j, 2] * dtj)
-                    dy = yi - (F[j, 1] + F[j, 3] * dtj)
-                    if dx > half:
-                        dx -= L
-                    elif dx < -half:
-                        dx += L
-                    if dy > half:
-                        dy -= L
-                    elif dy < -half:
-                        dy += L
+                    dx = _image(xi - (F[j, 0] + F[j, 2] * dtj), L)
+                    dy = _image(yi - (F[j, 1] + F[j, 3] * dtj), L)
                     tc = pair_collision_time(dx, dy, vxi - F[j, 2], vyi - F[j, 3], sigma)
                     if tc < best:
                         best = tc
                         kind = 1
                         partner = j
                 j = K[j, 5]
-    if vxi > 0.0:
-        tx = max(((cx + 1) * cw - xi) / vxi, 0.0)
-    elif vxi < 0.0:
-        tx = max((cx * cw - xi) / vxi, 0.0)
-    else:
-        tx = math.inf
+    tx = _exit_time(xi, vxi, cx, cw)
     if tx < best:
         best, kind, partner = tx, 2, -1
-    if vyi > 0.0:
-        ty = max(((cy + 1) * cw - yi) / vyi, 0.0)
-    elif vyi < 0.0:
-        ty = max((cy * cw - yi) / vyi, 0.0)
-    else:
-        ty = math.inf
+    ty = _exit_time(yi, vyi, cy, cw)
     if ty < best:
         best, kind, partner = ty, 3, -1
     K[i, 2] = kind
@@ -149,10 +169,7 @@ def build_cells(F, K, head, nc, cw, n):
 def synchronize(F, t, n):
     """Bring every particle's position to time ``t``."""
     for i in range(n):
-        dtl = t - F[i, 5]
-        F[i, 0] += F[i, 2] * dtl
-        F[i, 1] += F[i, 3] * dtl
-        F[i, 5] = t
+        _move(F, i, t)
 
 
 @njit(cache=True)
@@ -195,23 +212,10 @@ def _kick(F, K, fs, fp, ip, rng):
 @njit(cache=True)
 def _collide(i, j, t, F, K, fs, cs, fp, ip):
     """Apply the collision of ``i`` and ``j`` at time ``t``."""
-    L = fp[0]
-    for k in (i, j):
-        dtl = t - F[k, 5]
-        F[k, 0] += F[k, 2] * dtl
-        F[k, 1] += F[k, 3] * dtl
-        F[k, 5] = t
-    dx = F[i, 0] - F[j, 0]
-    dy = F[i, 1] - F[j, 1]
-    half = 0.5 * L
-    if dx > half:
-        dx -= L
-    elif dx < -half:
-        dx += L
-    if dy > half:
-        dy -= L
-    elif dy < -half:
-        dy += L
+    _move(F, i, t)
+    _move(F, j, t)
+    dx = _image(F[i, 0] - F[j, 0], fp[0])
+    dy = _image(F[i, 1] - F[j, 1], fp[0])
     r = math.sqrt(dx * dx + dy * dy)
     nx, ny = dx / r, dy / r
     e, beta0, mu, rule = fp[6], fp[7], fp[8], ip[2]
@@ -225,20 +229,9 @@ def _collide(i, j, t, F, K, fs, cs, fp, ip):
     )
     m = fp[4]
     inertia = fp[5] * m * fp[3] * fp[3]
-    fs[E_TR_LOST] -= (
-        0.5
-        * m
-        * (
-            u1x * u1x
-            + u1y * u1y
-            + u2x * u2x
-            + u2y * u2y
-            - v1x * v1x
-            - v1y * v1y
-            - v2x * v2x
-            - v2y * v2y
-        )
-    )
+    new = u1x * u1x + u1y * u1y + u2x * u2x + u2y * u2y
+    old = v1x * v1x + v1y * v1y + v2x * v2x + v2y * v2y
+    fs[E_TR_LOST] -= 0.5 * m * (new - old)
     fs[E_ROT_LOST] -= 0.5 * inertia * (z1 * z1 + z2 * z2 - w1 * w1 - w2 * w2)
     F[i, 2], F[i, 3], F[i, 4] = u1x, u1y, z1
     F[j, 2], F[j, 3], F[j, 4] = u2x, u2y, z2
@@ -253,35 +246,15 @@ def _collide(i, j, t, F, K, fs, cs, fp, ip):
 def _cross(i, kind, t, F, K, head, fp, ip):
     """Move particle ``i`` into the neighbouring cell (wrapping through the periodic edge)."""
     L, nc = fp[0], ip[1]
-    dtl = t - F[i, 5]
-    F[i, 0] += F[i, 2] * dtl
-    F[i, 1] += F[i, 3] * dtl
-    F[i, 5] = t
-    c = K[i, 1]
-    cx = c % nc
-    cy = c // nc
+    _move(F, i, t)
+    cx = K[i, 1] % nc
+    cy = K[i, 1] // nc
     if kind == 2:
-        if F[i, 2] > 0.0:
-            cx += 1
-            if cx == nc:
-                cx = 0
-                F[i, 0] -= L
-        else:
-            cx -= 1
-            if cx < 0:
-                cx = nc - 1
-                F[i, 0] += L
+        cx, shift = _next_cell(cx, F[i, 2], nc, L)
+        F[i, 0] += shift
     else:
-        if F[i, 3] > 0.0:
-            cy += 1
-            if cy == nc:
-                cy = 0
-                F[i, 1] -= L
-        else:
-            cy -= 1
-            if cy < 0:
-                cy = nc - 1
-                F[i, 1] += L
+        cy, shift = _next_cell(cy, F[i, 3], nc, L)
+        F[i, 1] += shift
     unlink(i, K, head)
     link(i, cy * nc + cx, K, head)
 
