@@ -9,7 +9,9 @@ their own times) runs from the same initial state for a shorter time.  Both prin
 physics result (collisions, crossings, relative energy change, the first event times), and
 the ratio of their rates.  ``events`` are collisions + cell crossings (kicks: none here);
 invalidated predictions are not counted.  The process is pinned to one CPU; each compiled
-run is timed ``--repeat`` times and the best is kept (the machine may be shared).
+run is timed ``--repeat`` times and the best is kept (the machine may be shared).  Rates are
+given per wall-clock second and per CPU second of this process (``time.process_time``,
+which excludes the time the process waited for a shared core).
 
     python benchmarks/edmd_box_throughput.py
     python benchmarks/edmd_box_throughput.py --quick      # N = 1e3 only
@@ -183,33 +185,41 @@ def main():
         state = eb.init(box, T_tr0=T0, T_rot0=0.0, seed=1, melt=5.0)
         nu = float(box.enskog_frequency(T0))
         t_end = args.collisions / nu
-        best, out = math.inf, None
+        best, best_cpu, out = math.inf, math.inf, None
         for _ in range(args.repeat):
-            tc = time.perf_counter()
+            tc, cpu = time.perf_counter(), time.process_time()
             out = eb.step(box, state, t_end)
             best = min(best, time.perf_counter() - tc)
+            best_cpu = min(best_cpu, time.process_time() - cpu)
         e0 = np.sum(state.v**2)
         coll, cross = int(out.cs[1]), int(out.cs[2])
         rate = (coll + cross) / best
         print(
             f"N={n} phi={args.phi} ({box.ncell}^2 cells): compiled {coll} collisions + "
             f"{cross} crossings in {best:.3f} s = {rate:.3g} events/s "
-            f"({coll / best:.3g} collisions/s); |dE/E| = {abs(np.sum(out.v**2) / e0 - 1):.1e}"
+            f"({coll / best:.3g} collisions/s); per CPU second of this process "
+            f"{(coll + cross) / best_cpu:.3g} events/s; |dE/E| = "
+            f"{abs(np.sum(out.v**2) / e0 - 1):.1e}"
         )
         # the same physics in pure Python from the same state, shorter
         t_py = args.python_collisions / nu
         ref = eb.step(box, state, t_py)
-        tc = time.perf_counter()
+        tc, cpu = time.perf_counter(), time.process_time()
         pc, px, pv, first = python_edmd(box, eb.positions(box, state), state.v, t_py)
         dt_py = time.perf_counter() - tc
         py_rate = (pc + px) / dt_py
+        py_cpu_rate = (pc + px) / (time.process_time() - cpu)
         print(
             f"  pure Python to t={t_py:.4g} s: {pc} collisions + {px} crossings in {dt_py:.2f} s"
-            f" = {py_rate:.3g} events/s; |dE/E| = {abs(np.sum(pv**2) / e0 - 1):.1e}; compiled"
+            f" = {py_rate:.3g} events/s ({py_cpu_rate:.3g} per CPU second); |dE/E| = "
+            f"{abs(np.sum(pv**2) / e0 - 1):.1e}; compiled"
             f" over the same time: {int(ref.cs[1])} collisions + {int(ref.cs[2])} crossings"
         )
         print(f"  first collision times (Python) {[f'{t:.9g}' for t in first]}")
-        print(f"  speed-up compiled / Python: {rate / py_rate:.0f}x")
+        print(
+            f"  speed-up compiled / Python: {rate / py_rate:.0f}x wall, "
+            f"{(coll + cross) / best_cpu / py_cpu_rate:.0f}x CPU time"
+        )
 
 
 if __name__ == "__main__":

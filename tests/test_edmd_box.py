@@ -86,6 +86,20 @@ def test_same_seed_same_numbers_and_step_is_pure():
     assert later.t == 0.3 and a.state.t == 0.2
 
 
+def test_checkpoint_resume_and_extension_are_identical(tmp_path):
+    kw = dict(rule="walton", drive=1e-4, T_tr0=T0, T_rot0=T0, seed=8, progress=False)
+    full = eb.run_box(100, 0.2, PAPER_MATERIAL, duration=0.4, n_samples=8, **kw)
+    path = tmp_path / "box.npz"
+    eb.run_box(100, 0.2, PAPER_MATERIAL, duration=0.2, n_samples=4, checkpoint=path, **kw)
+    resumed = eb.run_box(100, 0.2, PAPER_MATERIAL, duration=0.4, n_samples=8, checkpoint=path, **kw)
+    for name in ("t", "T_tr", "T_rot", "collisions", "E_injected"):
+        np.testing.assert_array_equal(resumed.series[name], full.series[name])
+    np.testing.assert_array_equal(resumed.state.F, full.state.F)
+    with pytest.raises(ParameterError, match="checkpoint"):
+        eb.run_box(100, 0.2, PAPER_MATERIAL, duration=0.4, n_samples=8, checkpoint=path,
+                   **{**kw, "seed": 9})  # fmt: skip
+
+
 def _cooling(material, rule, *, phi=0.05, n=1000, replicas=12, collisions=4.0, ode=True):
     """Free cooling from (T0, T0/4): replicas of T_tr(t), T_rot(t) and the ODE's (Eq. (1),
     model A for the constant rule, E for Walton's, the same Henderson g2)."""

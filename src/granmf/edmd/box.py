@@ -283,13 +283,14 @@ class BoxResult:
     predictions), ``tc_collisions``; energies (J, cumulative from t = 0): ``E_kin`` (total
     kinetic energy), ``E_tr_lost``, ``E_rot_lost`` (dissipated by collisions),
     ``E_injected`` (by the kicks); ``momentum`` ``|sum m v|`` (kg m/s).  ``state`` is the
-    final :class:`BoxState`.
+    final :class:`BoxState`; ``interrupted`` True if stopped by Ctrl-C.
     """
 
     box: Box
     series: dict = field(repr=False)
     state: BoxState = field(repr=False)
     seed: object = None
+    interrupted: bool = False
 
     def __getattr__(self, name):
         if name in _SERIES:
@@ -420,6 +421,9 @@ def run_box(
     tc: float = 0.0,
     melt: float = 10.0,
     max_events: int = 10**9,
+    checkpoint=None,
+    checkpoint_every=None,
+    progress=None,
 ) -> BoxResult:
     """Run a periodic box of ``n_particles`` disks at area fraction ``phi`` for ``duration``
     seconds, sampling ``n_samples + 1`` equally spaced times (``t = 0`` included).
@@ -427,8 +431,15 @@ def run_box(
     ``drive`` ``H`` (J/s; ``None``/0 free cooling) with kicks every ``dt_kick`` s (default:
     ``collisions_per_kick`` times the Enskog collision time ``1/nu(T_tr0)``).  ``T_tr0``,
     ``T_rot0`` (J) the initial temperatures, ``seed`` for :func:`numpy.random.default_rng`.
-    Other options as :class:`Box` and :func:`init`.  Returns a :class:`BoxResult`.
+    Other options as :class:`Box` and :func:`init`.  ``checkpoint`` (``.npz`` path, written
+    atomically every ``checkpoint_every`` samples, default every 5 % of the run; an existing
+    checkpoint of the same run -- same parameters and sampling interval -- is resumed with
+    identical numbers, and extended if ``n_samples`` is larger) and ``progress`` (tqdm bar,
+    ``None`` on a terminal only) as :func:`granmf.dsmc.run_chunked`; Ctrl-C returns the
+    samples done (``interrupted=True``).  Returns a :class:`BoxResult`.
     """
+    from ..dsmc import run_chunked
+
     drive = 0.0 if drive is None else drive
     check_range("T_tr0", T_tr0, 0.0, math.inf, lo_open=True)
     check_range("duration", duration, 0.0, math.inf, lo_open=True)
@@ -440,9 +451,42 @@ def run_box(
     box = Box(n_particles, phi, material, radius=radius, mass=mass, rule=rule, drive=drive,
               dt_kick=dt_kick, tc=tc, max_events=max_events)  # fmt: skip
     s = init(box, T_tr0=T_tr0, T_rot0=T_rot0, seed=seed, melt=melt)
-    rows = [_measure(box, s)]
-    for k in range(1, n_samples + 1):
-        s = step(box, s, duration * k / n_samples)
-        rows.append(_measure(box, s))
-    series = {name: np.array([r[name] for r in rows]) for name in _SERIES}
-    return BoxResult(box, series, s, seed)
+    first = _measure(box, s)
+
+    def chunk(tree, i):  # one sample per chunk
+        new = step(box, _from_tree(tree), duration * (i + 1) / n_samples)
+        return _to_tree(new), _measure(box, new)
+
+    every = checkpoint_every if checkpoint_every is not None else max(1, n_samples // 20)
+    meta = {"box": repr(box), "T_tr0": T_tr0, "T_rot0": T_rot0, "melt": melt,
+            "sample_interval": duration / n_samples, "seed": repr(seed)}  # fmt: skip
+    res = run_chunked(chunk, _to_tree(s), n_samples, checkpoint=checkpoint, checkpoint_every=every,
+                      meta=meta, progress=progress, desc=f"edmd box {rule}")  # fmt: skip
+    series = {
+        name: np.concatenate([[first[name]], np.reshape(res.outputs.get(name, []), -1)])
+        for name in _SERIES
+    }
+    return BoxResult(box, series, _from_tree(res.state), seed, res.interrupted)
+
+
+_ARRAYS = ("F", "K", "head", "evt", "tree", "fs", "cs")
+_M64 = (1 << 64) - 1
+
+
+def _to_tree(s: BoxState) -> dict:
+    """The state as a dict of arrays (for checkpoints); the PCG64 state as six uint64 words."""
+    g = s.rng_state
+    st, inc = g["state"]["state"], g["state"]["inc"]
+    words = [st & _M64, st >> 64, inc & _M64, inc >> 64, g["has_uint32"], g["uinteger"]]
+    return {**{k: getattr(s, k) for k in _ARRAYS}, "rng": np.array(words, np.uint64)}
+
+
+def _from_tree(tree: dict) -> BoxState:
+    w = [int(x) for x in np.asarray(tree["rng"])]
+    rng_state = {
+        "bit_generator": "PCG64",
+        "state": {"state": w[0] | (w[1] << 64), "inc": w[2] | (w[3] << 64)},
+        "has_uint32": w[4],
+        "uinteger": w[5],
+    }
+    return BoxState(**{k: np.array(tree[k]) for k in _ARRAYS}, rng_state=rng_state)
