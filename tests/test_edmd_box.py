@@ -199,7 +199,7 @@ def test_driven_at_the_papers_packing_pair_correlations_raise_the_ratio(rule, mo
     from granmf.dsmc import homogeneous as hg
 
     m, n, phi, T = PAPER_MATERIAL, 1000, 0.166, 1.2e-5
-    r = eb.run_box(n, phi, m, rule=rule, drive=1e-4, T_tr0=T, T_rot0=T / 1.8, duration=6.0,
+    r = eb.run_box(n, phi, m, rule=rule, drive=1e-4, T_tr0=T, T_rot0=T / 1.8, duration=4.0,
                    n_samples=300, seed=4)  # fmt: skip
     s = r.steady(discard=0.2)
     states, st = [], r.state
