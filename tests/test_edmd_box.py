@@ -27,11 +27,13 @@ T0 = 1e-5  # J
 def _min_distance(box, state) -> float:
     """Smallest centre distance over all pairs (minimum image), in units of sigma."""
     x = eb.positions(box, state)
-    d = x[:, None, :] - x[None, :, :]
-    d -= box.side * np.round(d / box.side)
-    r = np.hypot(d[..., 0], d[..., 1])
-    np.fill_diagonal(r, np.inf)
-    return float(r.min() / box.sigma)
+    r2 = np.zeros((box.n, box.n))
+    for k in range(2):
+        d = np.subtract.outer(x[:, k], x[:, k])
+        d -= box.side * np.rint(d / box.side)
+        r2 += d * d
+    np.fill_diagonal(r2, np.inf)
+    return float(math.sqrt(r2.min()) / box.sigma)
 
 
 def _energy(box, state) -> float:
@@ -60,11 +62,13 @@ def test_elastic_disks_conserve_energy_and_momentum_without_overlap(material):
 
 
 def test_no_overlap_dense_inelastic_rough_driven():
+    """All pairs checked every 2 ms: a missed collision would leave the pair overlapping for
+    about sigma / sqrt(4 T/m) = 30 ms, so none can slip between two checks."""
     r = eb.run_box(150, 0.5, PAPER_MATERIAL, rule="walton", drive=5e-4, T_tr0=T0, T_rot0=T0,
                    duration=0.2, n_samples=10, seed=2)  # fmt: skip
     box, s, dist = r.box, r.state, []
-    for k in range(200):
-        s = eb.step(box, s, 0.2 + 1e-3 * (k + 1))
+    for k in range(500):
+        s = eb.step(box, s, 0.2 + 2e-3 * (k + 1))
         dist.append(_min_distance(box, s))
     print(f"\ndense driven: {s.cs[1]} collisions, min distance {min(dist):.12f} sigma")
     assert min(dist) >= 1.0 - 1e-9
