@@ -10,6 +10,7 @@ standard errors (replicas or batch means); ``pytest -s`` prints every figure quo
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -84,6 +85,8 @@ def test_same_seed_same_numbers_and_step_is_pure():
     for name in ("T_tr", "T_rot", "collisions", "E_injected"):
         np.testing.assert_array_equal(a.series[name], b.series[name])
     assert not np.array_equal(a.T_tr, c.T_tr)
+    summary = json.loads(json.dumps(a.summary()))  # JSON-ready
+    assert summary["collisions"] == a.collisions[-1] and summary["kicks"] == a.kicks[-1] > 0
     before = a.state.F.copy()
     later = eb.step(a.box, a.state, 0.3)
     np.testing.assert_array_equal(a.state.F, before)

@@ -352,8 +352,8 @@ class BoxResult:
 
     def summary(self, *, discard: float = 0.5, batches: int = 20) -> dict:
         """JSON-ready summary: final ``t``, ``T_tr``, ``T_rot``, counts, ``energy_error``; for a
-        driven box also the steady ``ratio``, ``ratio_err``, ``T_tr``, ``T_rot`` (batch means)
-        and ``collision_rate``."""
+        driven box also the steady ``ratio``, ``ratio_err``, ``T_tr``, ``T_rot`` (batch means,
+        at most one batch per retained sample) and ``collision_rate``."""
         s = self.series
         out = {
             "n": self.box.n,
@@ -368,7 +368,9 @@ class BoxResult:
             "tc_collisions": int(s["tc_collisions"][-1]),
             "energy_error": self.energy_error(),
         }
-        if self.box.drive > 0:
+        intervals = s["t"].size - 1
+        batches = min(batches, intervals - int(discard * intervals))  # short runs: fewer
+        if self.box.drive > 0 and batches >= 2:
             st = self.steady(discard=discard, batches=batches)
             out.update(
                 ratio=st["ratio"][0],
