@@ -63,8 +63,8 @@ def test_elastic_disks_conserve_energy_and_momentum_without_overlap(material):
 
 
 def test_no_overlap_dense_inelastic_rough_driven():
-    """All pairs checked every 2 ms: a missed collision would leave the pair overlapping for
-    about sigma / sqrt(4 T/m) = 30 ms, so none can slip between two checks."""
+    """All pairs checked every 2 ms: a missed collision that is not grazing would leave the
+    pair overlapping for about sigma / sqrt(4 T/m) = 20 ms, longer than between two checks."""
     r = eb.run_box(150, 0.5, PAPER_MATERIAL, rule="walton", drive=5e-4, T_tr0=T0, T_rot0=T0,
                    duration=0.2, n_samples=10, seed=2)  # fmt: skip
     box, s, dist = r.box, r.state, []
