@@ -62,6 +62,65 @@ def test_elastic_disks_conserve_energy_and_momentum_without_overlap(material):
     assert abs(s.fs[1] + s.fs[2]) < 1e-10 * e0  # nothing dissipated
 
 
+def _brute_force(box, x, v, w, t_end):
+    """Independent EDMD: all pairs (minimum image) every event, everyone moved together, the
+    collision by :func:`granmf.collide`.  Returns positions, v, w and the collision count."""
+    from granmf import collide
+
+    m, L, x, v, w = box.material, box.side, x.copy(), v.copy(), w.copy()
+    iu, ju = np.triu_indices(box.n, 1)
+    t, count = 0.0, 0
+    while True:
+        d = x[iu] - x[ju]
+        d -= L * np.rint(d / L)
+        g = v[iu] - v[ju]
+        b = np.sum(d * g, axis=1)
+        c = np.sum(d * d, axis=1) - box.sigma**2
+        disc = b * b - np.sum(g * g, axis=1) * c
+        tc = np.full(b.size, np.inf)
+        ok = (b < 0) & (disc > 0)
+        tc[ok] = np.maximum(c[ok] / (-b[ok] + np.sqrt(disc[ok])), 0.0)
+        k = int(np.argmin(tc))
+        if t + tc[k] > t_end:
+            return np.mod(x + v * (t_end - t), L), v, w, count
+        x += v * tc[k]
+        t += tc[k]
+        i, j = iu[k], ju[k]
+        r = x[i] - x[j] - L * np.rint((x[i] - x[j]) / L)
+        v1, v2, w1, w2 = collide(v[i][None], v[j][None], w[i:i + 1], w[j:j + 1],
+                                 (r / np.linalg.norm(r))[None], e=m.e, beta0=m.beta0, mu=m.mu,
+                                 q=m.q, radius=box.radius, rule=box.rule)  # fmt: skip
+        v[i], v[j], w[i], w[j] = v1[0], v2[0], w1[0], w2[0]
+        count += 1
+
+
+@pytest.mark.parametrize(
+    "material, rule",
+    [(ELASTIC_ROUGH, "constant"), (Material(0.8, 0.5, 0.3, 0.5), "walton")],
+    ids=["elastic-rough", "walton-e0.8"],
+)
+def test_cells_and_calendar_match_a_brute_force_edmd(material, rule):
+    """Cell lists, the tournament tree and the invalidation against an all-pairs EDMD that
+    shares no code with them (granmf.collide for the collisions): same collisions, same
+    state after ~12 collisions per particle (chaos amplifies rounding; tolerance 1e-7)."""
+    box = eb.Box(30, 0.3, material, rule=rule)
+    assert box.ncell >= 4  # the cell lists are really used
+    s0 = eb.init(box, T_tr0=T0, T_rot0=T0, seed=3)
+    t_end = 12.0 / float(box.enskog_frequency(T0))
+    x, v, w, count = _brute_force(box, eb.positions(box, s0), s0.v, s0.w, t_end)
+    s = eb.step(box, s0, t_end)
+    dx = eb.positions(box, s) - x
+    dx -= box.side * np.rint(dx / box.side)
+    v_th = math.sqrt(2 * T0 / box.mass)
+    dv = np.abs(s.v - v).max() / v_th
+    print(f"\n{rule}: {count} collisions (brute force) vs {s.cs[1]}; max |dx| "
+          f"{np.abs(dx).max() / box.sigma:.1e} sigma, max |dv| {dv:.1e} v_th")  # fmt: skip
+    assert s.cs[1] == count > 100
+    assert np.abs(dx).max() < 1e-7 * box.sigma
+    np.testing.assert_allclose(s.v, v, atol=1e-7 * v_th, rtol=0)
+    np.testing.assert_allclose(s.w * box.radius, w * box.radius, atol=1e-7 * v_th, rtol=0)
+
+
 def test_no_overlap_dense_inelastic_rough_driven():
     """All pairs checked every 2 ms: a missed collision that is not grazing would leave the
     pair overlapping for about sigma / sqrt(4 T/m) = 20 ms, longer than between two checks."""
