@@ -284,6 +284,11 @@ def test_driven_at_the_papers_packing_pair_correlations_raise_the_ratio(rule, mo
           f"{s['collision_rate'][1] / s['nu_enskog'][0]:.4f}, a2 {s['a2'][0]:+.4f}, "
           f"corr_vw {s['corr_vw'][0]:+.3f}, {r.summary()['collisions']} collisions")  # fmt: skip
     assert s["ratio"][0] - chaos[0] > 5.0 * math.hypot(s["ratio"][1], chaos[1])
+    # the correlation is in the speed, not the direction, of the colliding pairs' motion
+    print(f"  grazing {s['grazing'][0]:.4f} +- {s['grazing'][1]:.4f} (chaos: 1/2), spin_corr "
+          f"{s['spin_corr'][0]:+.4f} +- {s['spin_corr'][1]:.4f} (0), g2_coll "
+          f"{s['g2_coll'][0]:.4f} +- {s['g2_coll'][1]:.4f} (1)")  # fmt: skip
+    assert 1.0 - s["g2_coll"][0] > 5.0 * s["g2_coll"][1]
     _injection_check(r)
 
 
@@ -294,10 +299,16 @@ def test_collision_frequency_is_enskogs_with_g2(phi):
     nu = enskog_collision_frequency(T0, phi=phi, radius=3e-3, mass=4.6e-4)
     r = eb.run_box(1000, phi, ELASTIC_SMOOTH, rule="constant", T_tr0=T0, T_rot0=0.0,
                    duration=100.0 / float(nu), n_samples=200, seed=2, melt=20.0)  # fmt: skip
-    rate, err = r.steady(discard=0.0)["collision_rate"]
+    st = r.steady(discard=0.0)
+    rate, err = st["collision_rate"]
     print(f"\nphi={phi}: EDMD {rate:.3f} +- {err:.3f} /s, Enskog (Henderson g2) {float(nu):.3f} /s,"
           f" ratio {rate / float(nu):.4f}")  # fmt: skip
     assert_statistically_close(rate, float(nu), err)
+    # equilibrium: molecular chaos at contact is exact (uniform impact parameter, Maxwellian g)
+    print(f"  grazing {st['grazing'][0]:.4f} +- {st['grazing'][1]:.4f} (1/2), "
+          f"g2_coll {st['g2_coll'][0]:.4f} +- {st['g2_coll'][1]:.4f} (1)")  # fmt: skip
+    assert_statistically_close(st["grazing"][0], 0.5, st["grazing"][1])
+    assert_statistically_close(st["g2_coll"][0], 1.0, st["g2_coll"][1])
 
 
 def test_tc_model_makes_repeated_collisions_elastic_and_collapse_is_refused():

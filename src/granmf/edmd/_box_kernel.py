@@ -9,7 +9,9 @@ State layout (all float64 / int64 numpy arrays, mutated in place by :func:`advan
           particle (padded with ``inf`` to a power of two ``P``); ``tree`` complete binary
           tournament tree (``tree[1]`` the particle with the earliest event, leaves
           ``tree[P + i] = i``);
-``fs``    ``t, E_tr lost, E_rot lost, E injected`` (J, cumulative);
+``fs``    ``t, E_tr lost, E_rot lost, E injected`` (J, cumulative), and the sums over
+          collisions of ``g_n^2`` and ``|g|^2 - g_n^2`` (pre-collisional relative velocity
+          ``g = v1 - v2``, m^2/s^2), of ``w1 w2`` and of ``(w1^2 + w2^2)/2`` (rad^2/s^2);
 ``cs``    ``kicks, collisions, crossings, invalidated, tc-collisions``.
 
 Parameters ``fp = (L, cell width, sigma, radius, mass, q, e, beta0, mu, drive H, dt_kick, tc)``
@@ -25,7 +27,7 @@ from numba import njit
 from ._collide import collide_pair, pair_collision_time
 
 # fs / cs slots
-T_NOW, E_TR_LOST, E_ROT_LOST, E_INJECTED = 0, 1, 2, 3
+T_NOW, E_TR_LOST, E_ROT_LOST, E_INJECTED, GN2, GT2, WW, W2 = 0, 1, 2, 3, 4, 5, 6, 7
 N_KICKS, N_COLL, N_CROSS, N_INVALID, N_TC = 0, 1, 2, 3, 4
 
 
@@ -224,6 +226,12 @@ def _collide(i, j, t, F, K, fs, cs, fp, ip):
         e, beta0, mu, rule = 1.0, -1.0, 0.0, 0  # TC model: an elastic smooth collision
         cs[N_TC] += 1
     v1x, v1y, w1, v2x, v2y, w2 = F[i, 2], F[i, 3], F[i, 4], F[j, 2], F[j, 3], F[j, 4]
+    gx, gy = v1x - v2x, v1y - v2y
+    gn = gx * nx + gy * ny
+    fs[GN2] += gn * gn
+    fs[GT2] += gx * gx + gy * gy - gn * gn
+    fs[WW] += w1 * w2
+    fs[W2] += 0.5 * (w1 * w1 + w2 * w2)
     u1x, u1y, z1, u2x, u2y, z2 = collide_pair(
         v1x, v1y, w1, v2x, v2y, w2, nx, ny, e, beta0, mu, fp[5], fp[3], rule
     )

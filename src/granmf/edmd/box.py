@@ -224,7 +224,7 @@ def _fresh(box: Box, xy, v, w, rng_state: dict) -> BoxState:
     tree = np.zeros(2 * ip[3], np.int64)
     _k.build_cells(F, K, head, ip[1], fp[1], n)
     _k.predict_all(F, K, head, evt, tree, 0.0, fp, ip)
-    return BoxState(F, K, head, evt, tree, np.zeros(4), np.zeros(5, np.int64), rng_state)
+    return BoxState(F, K, head, evt, tree, np.zeros(8), np.zeros(5, np.int64), rng_state)
 
 
 def init(box: Box, *, T_tr0: float, T_rot0: float, seed, melt: float = 10.0) -> BoxState:
@@ -271,6 +271,7 @@ def step(box: Box, state: BoxState, t_end: float) -> BoxState:
 _SERIES = (
     *("t", "T_tr", "T_rot", "v4", "vw", "collisions", "crossings", "kicks", "invalid"),
     *("tc_collisions", "E_kin", "E_tr_lost", "E_rot_lost", "E_injected", "momentum"),
+    *("gn2", "gt2", "ww", "w2c"),
 )
 
 
@@ -282,7 +283,10 @@ class BoxResult:
     cumulative counts ``collisions``, ``crossings``, ``kicks``, ``invalid`` (discarded
     predictions), ``tc_collisions``; energies (J, cumulative from t = 0): ``E_kin`` (total
     kinetic energy), ``E_tr_lost``, ``E_rot_lost`` (dissipated by collisions),
-    ``E_injected`` (by the kicks); ``momentum`` ``|sum m v|`` (kg m/s).  ``state`` is the
+    ``E_injected`` (by the kicks); ``momentum`` ``|sum m v|`` (kg m/s); ``gn2``, ``gt2``
+    (m^2/s^2, cumulative sums over collisions of the squared normal and tangential parts of
+    the pre-collisional relative velocity), ``ww``, ``w2c`` (rad^2/s^2, the same sums of
+    ``w1 w2`` and ``(w1^2 + w2^2)/2`` of the colliding disks).  ``state`` is the
     final :class:`BoxState`; ``interrupted`` True if stopped by Ctrl-C.
     """
 
@@ -311,7 +315,15 @@ class BoxResult:
         """Batch means ``{name: (mean, stderr)}`` over the samples after the first fraction
         ``discard``: ``T_tr``, ``T_rot`` (J), ``ratio`` (``T_tr/T_rot`` of each batch),
         ``collision_rate`` (1/s per particle), ``nu_enskog`` (``G sqrt(T_tr)/2`` at the batch
-        ``T_tr``), ``a2`` and ``corr_vw`` as in :meth:`granmf.DSMCResult.steady`."""
+        ``T_tr``), ``a2`` and ``corr_vw`` as in :meth:`granmf.DSMCResult.steady`, and
+        ``grazing`` = ``sum |g_t|^2 / sum g_n^2`` over the collisions (pre-collisional
+        relative velocity): exactly 1/2 under molecular chaos, whatever the velocity
+        distribution (the impact parameter is then uniform), so it measures pair
+        correlations directly; ``spin_corr`` = ``sum w1 w2 / sum (w1^2 + w2^2)/2`` over
+        the collisions, 0 under molecular chaos (``w -> -w`` symmetry); ``g2_coll`` = the mean
+        ``|g|^2`` of colliding pairs over its molecular-chaos Maxwellian value ``6 T_tr/m``
+        (1 up to O(a2) under molecular chaos; below 1 when colliding neighbours move
+        together)."""
         check_range("discard", discard, 0.0, 1.0, hi_open=True)
         if isinstance(batches, bool) or int(batches) < 2:
             raise ParameterError("batches", batches, "an integer >= 2")
@@ -328,26 +340,34 @@ class BoxResult:
 
         t_tr, t_rot, v4, vw = b("T_tr"), b("T_rot"), b("v4"), b("vw")
         edges = start + per * np.arange(batches + 1)
-        rate = 2.0 * np.diff(s["collisions"][edges]) / (self.box.n * np.diff(s["t"][edges]))
-        v2 = 2.0 * t_tr / self.box.mass
-        w2 = t_rot / self.box.inertia
         with np.errstate(divide="ignore", invalid="ignore"):  # smooth disks: T_rot = 0
-            values = self._values(t_tr, t_rot, rate, v4, vw, v2, w2)
+            values = self._values(edges, t_tr, t_rot, v4, vw)
         with np.errstate(invalid="ignore"):
             return {
                 k: (float(np.mean(v)), float(np.std(v, ddof=1) / math.sqrt(batches)))
                 for k, v in values.items()
             }
 
-    def _values(self, t_tr, t_rot, rate, v4, vw, v2, w2):
+    def _values(self, edges, t_tr, t_rot, v4, vw):
+        """Per-batch values of :meth:`steady`; ``edges`` the sample indices of the batches'
+        ends (cumulative counters are differenced over them)."""
+        s, box = self.series, self.box
+
+        def d(name):
+            return np.diff(s[name][edges])
+
+        v2, w2 = 2.0 * t_tr / box.mass, t_rot / box.inertia
         return {
             "T_tr": t_tr,
             "T_rot": t_rot,
             "ratio": t_tr / t_rot,
-            "collision_rate": rate,
-            "nu_enskog": self.box.enskog_frequency(t_tr),
+            "collision_rate": 2.0 * d("collisions") / (box.n * d("t")),
+            "nu_enskog": box.enskog_frequency(t_tr),
             "a2": 0.5 * v4 / v2**2 - 1.0,
             "corr_vw": vw / (v2 * w2) - 1.0,
+            "grazing": d("gt2") / d("gn2"),
+            "spin_corr": d("ww") / d("w2c"),
+            "g2_coll": (d("gn2") + d("gt2")) / d("collisions") / (6.0 * t_tr / box.mass),
         }
 
     def summary(self, *, discard: float = 0.5, batches: int = 20) -> dict:
@@ -400,6 +420,10 @@ def _measure(box: Box, s: BoxState) -> dict:
         "E_tr_lost": s.fs[_k.E_TR_LOST],
         "E_rot_lost": s.fs[_k.E_ROT_LOST],
         "E_injected": s.fs[_k.E_INJECTED],
+        "gn2": s.fs[_k.GN2],
+        "gt2": s.fs[_k.GT2],
+        "ww": s.fs[_k.WW],
+        "w2c": s.fs[_k.W2],
         "momentum": box.mass * float(np.hypot(*np.sum(v, axis=0))),
     }
 
