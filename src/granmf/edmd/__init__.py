@@ -1,6 +1,8 @@
 """Exact event-driven molecular dynamics (EDMD) of rough inelastic disks.
 
 :mod:`granmf.edmd.cell`: the paper's vibrated cell with its real N disks (``run_cell``).
+:mod:`granmf.edmd.box`: N disks in a periodic square, freely cooling or driven (``run_box``;
+its kernel is ``granmf.edmd.box.init``/``step``).
 The event loop is compiled with numba, imported on the first run; ``import granmf`` does
 not import this package.
 """
@@ -19,7 +21,13 @@ from .cell import (
     step,
 )
 
+#: names of :mod:`granmf.edmd.box` served lazily (importing it compiles/loads numba code)
+_BOX = ("Box", "BoxResult", "BoxState", "run_box")
+
 __all__ = [
+    "Box",
+    "BoxResult",
+    "BoxState",
     "CellFrames",
     "CellParams",
     "CellState",
@@ -27,6 +35,7 @@ __all__ = [
     "cell_params",
     "init",
     "max_disks",
+    "run_box",
     "run_cell",
     "run_table1",
     "run_table1_case",
@@ -40,4 +49,8 @@ def __getattr__(name: str):
         from ._engine import wall_hit_time
 
         return wall_hit_time
+    if name in _BOX:
+        from . import box
+
+        return getattr(box, name)
     raise AttributeError(f"module 'granmf.edmd' has no attribute {name!r}")
