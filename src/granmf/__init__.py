@@ -65,6 +65,7 @@ _LAZY = {
     "solve_temperatures": "meanfield",
     "steady_state": "meanfield",
     "sweep": "meanfield",
+    "AnisotropicParams": "anisotropic",
 }
 
 __all__ = [

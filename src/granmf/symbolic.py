@@ -57,6 +57,7 @@ __all__ = [
     "FUNCTIONS",
     "derive_all",
     "energy_changes",
+    "function_source",
     "generate_module",
     "main",
 ]
@@ -408,9 +409,16 @@ class _XpPrinter(PythonCodePrinter):
 
 
 def _function_source(name, kind, exprs):
+    return function_source(name, ARGS[kind], exprs)
+
+
+def function_source(name, args, exprs) -> str:
+    """Source of ``def name(xp, *args)`` returning the tuple ``exprs`` (sympy expressions
+    in the symbols ``args``), with common subexpressions eliminated and elementary functions
+    taken from the array namespace ``xp``."""
     printer = _XpPrinter({"fully_qualified_modules": False})
     subs, reduced = sp.cse(list(exprs), symbols=sp.numbered_symbols("t"), optimizations="basic")
-    args = ", ".join(str(a) for a in ARGS[kind])
+    args = ", ".join(str(a) for a in args)
     lines = [f"def {name}(xp, {args}):"]
     for sym, val in subs:
         lines.append(f"    {sym} = {printer.doprint(val)}")
