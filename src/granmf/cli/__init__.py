@@ -24,6 +24,7 @@ COMMANDS = {
     "dsmc": ("_dsmc", "DSMC of the homogeneous rough gas: steady T_tr/T_rot, rates, a2"),
     "ode": ("_ode", "integrate Eq. (1): T_tr(t), T_rot(t) of a driven or cooling gas"),
     "anisotropic": ("_anisotropic", "T_y/T_x, T_tr/T_rot of the three-temperature cold zone"),
+    "edmd": ("_edmd", "exact event-driven MD of the vibrated cell with its real N disks"),
 }
 
 
