@@ -378,6 +378,15 @@ def relax(params: AnisotropicParams, a_omega, T0, *, t1, saveat=100, rtol=1e-9, 
 # ------------------------------------------------------------------------------ predictions
 
 
+#: JSON key of a run -> attribute of :class:`AnisotropicPrediction`
+RUN_KEYS = {
+    "phi": "phi", "A_omega": "a_omega", "amplitude": "amplitude",
+    "Ty_over_Tx": "ratio_yx", "Ttr_over_Trot": "ratio_tr_rot", "T_y": "T_y", "T_x": "T_x",
+    "T_rot": "T_rot", "phi_cold": "phi_cold", "n_hot": "n_hot",
+    "paper_Ty_over_Tx": "paper_ratio_yx", "paper_Ttr_over_Trot": "paper_ratio_tr_rot",
+}  # fmt: skip
+
+
 @dataclass(frozen=True)
 class AnisotropicPrediction:
     """Steady ratios for a list of runs (numpy arrays, one entry per run).
@@ -402,26 +411,9 @@ class AnisotropicPrediction:
     options: dict
 
     def runs(self) -> list[dict]:
-        """One JSON-ready dict per run."""
-        out = []
-        for i in range(len(self.phi)):
-            out.append(
-                {
-                    "phi": float(self.phi[i]),
-                    "A_omega": float(self.a_omega[i]),
-                    "amplitude": float(self.amplitude[i]),
-                    "Ty_over_Tx": float(self.ratio_yx[i]),
-                    "Ttr_over_Trot": float(self.ratio_tr_rot[i]),
-                    "T_y": float(self.T_y[i]),
-                    "T_x": float(self.T_x[i]),
-                    "T_rot": float(self.T_rot[i]),
-                    "phi_cold": float(self.phi_cold[i]),
-                    "n_hot": float(self.n_hot[i]),
-                    "paper_Ty_over_Tx": float(self.paper_ratio_yx[i]),
-                    "paper_Ttr_over_Trot": float(self.paper_ratio_tr_rot[i]),
-                }
-            )
-        return out
+        """One JSON-ready dict per run (keys of :data:`RUN_KEYS`)."""
+        columns = {key: getattr(self, name) for key, name in RUN_KEYS.items()}
+        return [{k: float(v[i]) for k, v in columns.items()} for i in range(len(self.phi))]
 
 
 def _stack(trees):

@@ -38,13 +38,11 @@ from __future__ import annotations
 
 import argparse
 import functools
-import sys
 from pathlib import Path
 
 import sympy as sp
 
-from ._atomic import atomic_path
-from .symbolic import function_source
+from .symbolic import function_source, write_generated
 
 __all__ = ["ARGS", "MODULE_PATH", "derive_all", "generate_module", "lab_energy_changes", "main"]
 
@@ -226,10 +224,7 @@ def main(argv=None) -> int:
     parser.add_argument("--write", action="store_true", help=f"regenerate {MODULE_PATH.name}")
     args = parser.parse_args(argv)
     if args.write:
-        text = generate_module()
-        with atomic_path(MODULE_PATH, suffix=".tmp") as tmp, open(tmp, "w") as fh:
-            fh.write(text)
-        print(f"wrote {MODULE_PATH}", file=sys.stderr)
+        write_generated(MODULE_PATH, generate_module())
     return 0
 
 

@@ -60,6 +60,7 @@ __all__ = [
     "function_source",
     "generate_module",
     "main",
+    "write_generated",
 ]
 
 e, beta, beta0, q, kappa = sp.symbols("e beta beta0 q kappa", real=True)
@@ -456,11 +457,15 @@ def main(argv=None) -> int:
         for name, (_, exprs) in derive_all().items():
             print(name, *exprs, sep="\n  ")
     if args.write:
-        text = generate_module()
-        with atomic_path(MODULE_PATH, suffix=".tmp") as tmp, open(tmp, "w") as fh:
-            fh.write(text)
-        print(f"wrote {MODULE_PATH}", file=sys.stderr)
+        write_generated(MODULE_PATH, generate_module())
     return 0
+
+
+def write_generated(path: Path, text: str) -> None:
+    """Write a generated module's ``text`` to ``path`` atomically and say so on stderr."""
+    with atomic_path(path, suffix=".tmp") as tmp, open(tmp, "w") as fh:
+        fh.write(text)
+    print(f"wrote {path}", file=sys.stderr)
 
 
 if __name__ == "__main__":
