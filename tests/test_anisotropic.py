@@ -12,7 +12,7 @@ import granmf
 from granmf import anisotropic as an
 from granmf import anisotropic_moments as am
 from granmf import fluxbalance as fb
-from helpers import assert_statistically_close
+from helpers import assert_statistically_close, run_notebook
 
 MAT = {"e": 0.64, "beta0": 0.7, "mu": 0.14, "q": 0.5}
 RULE_MODELS = (("constant", "A"), ("walton-translational", "D"), ("walton", "E"))
@@ -300,3 +300,7 @@ def test_cli_bad_input_one_line_exit_2(argv, capsys):
     assert main(["anisotropic", *argv]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "error" in err
+
+
+def test_notebook_07_runs():
+    run_notebook("07_anisotropic.ipynb")
