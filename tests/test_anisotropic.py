@@ -144,6 +144,24 @@ def test_elastic_pairs_conserve_energy(beta0):
         assert abs(F[2]) < 1e-13 * F[0] and F[0] > 0 and F[0] == pytest.approx(-F[1], rel=1e-13)
 
 
+@pytest.mark.parametrize("rule", ["walton", "walton-translational"])
+def test_walton_limits_mu_inf_and_mu_zero(rule):
+    """mu = inf: Walton is constant beta0; mu = 0: smooth (beta = -1), at T_y/T_x = 5."""
+    args = (1.0, 5.0, 0.4)
+    stick = np.array(an.pair_rates(*args, e=0.7, beta0=0.3, mu=math.inf, rule=rule))
+    const = np.array(an.pair_rates(*args, e=0.7, beta0=0.3, rule="constant"))
+    np.testing.assert_allclose(stick, const, rtol=1e-12)
+    smooth = np.array(an.pair_rates(*args, e=0.7, beta0=0.3, mu=0.0, rule=rule))
+    ref = np.array(an.pair_rates(*args, e=0.7, beta0=-1.0, rule="constant"))
+    np.testing.assert_allclose(smooth, ref, rtol=1e-12, atol=1e-15)
+
+
+def test_smooth_disks_and_walls_have_no_rotational_steady_state():
+    p = an.AnisotropicParams.from_cell(granmf.paper_cell(24).replace(beta0=-1.0))
+    with pytest.raises(granmf.ParameterError, match="beta0"):
+        an.steady_state(p, 0.3)
+
+
 # ------------------------------------------------------------------------------- side walls
 
 
@@ -292,6 +310,7 @@ def test_cli_json_table1(capsys):
         ["--a-omega", "0.3"],  # without --phi
         ["--phi", "0.166", "--a-omega", "-1"],
         ["--n-hot", "30"],
+        ["--n-hot", "0"],
     ],
 )
 def test_cli_bad_input_one_line_exit_2(argv, capsys):
@@ -304,3 +323,8 @@ def test_cli_bad_input_one_line_exit_2(argv, capsys):
 
 def test_notebook_07_runs():
     run_notebook("07_anisotropic.ipynb")
+
+
+def test_no_hot_layer_disks_is_refused():
+    with pytest.raises(granmf.ParameterError, match="n_hot"):
+        an.AnisotropicParams.from_cell(granmf.paper_cell(24), n_hot=0.0)

@@ -137,6 +137,8 @@ class AnisotropicParams(eqx.Module):
         check_range("alpha_side", alpha_side, 0.0, 1.0)
         check_range("side_beta0", side_beta0, -1.0, 1.0)
         check_range("side_mu", side_mu, 0.0, math.inf, allow_inf=True)
+        if not n_hot > 0:
+            raise ParameterError("n_hot", n_hot, "(0, N/2) (no injection without hot-layer disks)")
         if zone.n_particles <= 0:
             raise ParameterError("n_hot", n_hot, f"[0, {cell.n_particles / 2:g}) (N_C > 0)")
         alpha = cell.wall_restitution
@@ -310,7 +312,9 @@ def steady_state(params: AnisotropicParams, a_omega) -> SteadyTemperatures:
     traced = traced or isinstance(a_omega, jax.core.Tracer)
     T, ok = (_steady if traced else _steady_jit)(params, a_omega)
     if not traced and not bool(ok):
-        raise ParameterError("params", params, "a cold zone with a steady state")
+        raise ParameterError(
+            "a_omega", float(a_omega), "values with a steady cold zone (Newton did not converge)"
+        )
     return SteadyTemperatures(T[0], T[1], T[2], ok)
 
 
@@ -431,7 +435,11 @@ def predict_runs(cells, a_omega, *, amplitude=None, paper=None, n_hot=None, **op
     if len(cells) != a_omega.size or not cells:
         raise ParameterError("a_omega", a_omega.tolist(), f"one value per cell ({len(cells)})")
     _check_a_omega(a_omega)
-    n_hots = [None] * len(cells) if n_hot is None else list(np.broadcast_to(n_hot, len(cells)))
+    n_hots = (
+        [None] * len(cells)
+        if n_hot is None
+        else [float(n) for n in np.broadcast_to(n_hot, len(cells))]
+    )
     params = [
         AnisotropicParams.from_cell(c, n_hot=n, **options)
         for c, n in zip(cells, n_hots, strict=True)
