@@ -3,7 +3,8 @@
 Usage: ``PYTHONPATH=src python benchmarks/anisotropic_vs_edmd.py CONFIG [--duration S]``
 with CONFIG one of ``smooth`` (side walls alpha = 0.71, smooth), ``elastic`` (side walls
 alpha = 1, smooth), ``rough`` (side walls alpha = 0.71, Walton with the disks' beta0, mu;
-vibrating walls smooth), ``scaled`` (runs 1-5 of phi = 16.6 % at A fixed and omega doubled:
+vibrating walls smooth), ``rough_all`` (all four walls rough; the theory models the side
+walls' roughness only), ``scaled`` (runs 1-5 of phi = 16.6 % at A fixed and omega doubled:
 the scaling law).  Results are appended to ``benchmarks/results/anisotropic_edmd.json``
 (atomic write; a configuration already there is skipped), then compared with the theory
 (``--report``).  Short runs: the error bars are the EDMD's jackknife standard errors.
@@ -28,6 +29,7 @@ CONFIGS = {
     "elastic": {"side_restitution": 1.0, "side_wall": "smooth"},
     "rough": {"side_restitution": 0.71, "side_wall": "rough"},
     "scaled": {"side_restitution": 0.71, "side_wall": "smooth"},
+    "rough_all": {"side_restitution": 0.71, "wall": "rough"},
 }
 
 
@@ -108,6 +110,10 @@ THEORY = {
     "elastic": {"alpha_side": 1.0},
     "rough": {"alpha_side": 0.71, "rough_walls": True},
     "scaled": {"alpha_side": 0.71},
+    "rough_all": {
+        "alpha_side": 0.71,
+        "rough_walls": True,
+    },  # vibrating walls' roughness: not modelled
 }
 
 
