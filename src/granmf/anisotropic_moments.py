@@ -15,7 +15,7 @@ per-particle rates are ``dT_k/dt = G F_k(T_x, T_y, T_rot)`` with the collision p
 :mod:`granmf.anisotropic_symbolic`).  For ``T_x = T_y = T`` this is Eq. (1):
 ``F_x = F_y = -A T^{3/2} + B T^{1/2} T_rot``, ``F_rot = 2 (B' T^{3/2} - C T^{1/2} T_rot)``.
 Quadrature: the integrand in ``theta`` is analytic and ``pi``-periodic, so the trapezoidal
-rule converges geometrically (``n_theta = 64`` nodes: relative error < 1e-12 up to
+rule converges geometrically (``n_theta = 64`` nodes: relative error < 1e-11 up to
 ``T_y/T_x = 30``, tested against 128); for Walton's rules the angle ``psi`` of the
 conditioning velocity is integrated by Gauss-Legendre on the sticking and the two sliding
 ranges, split exactly at the kink ``tan psi0 = mu (1+e)(1+1/q)/(1 + beta0)``
@@ -27,9 +27,10 @@ the normal restitution is ``alpha_side``; a rough wall (Walton's rule with the w
 ``beta0``, ``mu``, as :func:`granmf.wall_collision`) couples ``v_y`` and spin to the slip
 ``c = v_y - V - a omega``, ``V = U cos(phase)`` the wall's velocity along y (it moves with the
 vibrated cell; uniform phase).  The ``v_x`` average is closed (incomplete Gaussian
-moments); ``c`` and the phase are integrated by Gauss-Legendre (relative error < 1e-10,
-tested).  Per particle the hit rate is ``(2/d_h) sqrt(T_x/(2 pi m))`` (bulk density at the
-walls, as the paper counts top/bottom-wall hits).
+moments); ``c`` by Gauss-Legendre and the phase by the midpoint rule (doubling both node
+counts changes the moments by < 1e-13 relative; the moments are Monte Carlo tested).
+Per particle the hit rate is ``(2/d_h) sqrt(T_x/(2 pi m))`` (bulk density at the walls, as
+the paper counts top/bottom-wall hits).
 """
 
 from __future__ import annotations
