@@ -67,6 +67,7 @@ _LAZY = {
     "solve_temperatures": "meanfield",
     "steady_state": "meanfield",
     "sweep": "meanfield",
+    "AnisotropicParams": "anisotropic",
 }
 
 __all__ = [

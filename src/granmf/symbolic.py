@@ -57,8 +57,10 @@ __all__ = [
     "FUNCTIONS",
     "derive_all",
     "energy_changes",
+    "function_source",
     "generate_module",
     "main",
+    "write_generated",
 ]
 
 e, beta, beta0, q, kappa = sp.symbols("e beta beta0 q kappa", real=True)
@@ -408,9 +410,16 @@ class _XpPrinter(PythonCodePrinter):
 
 
 def _function_source(name, kind, exprs):
+    return function_source(name, ARGS[kind], exprs)
+
+
+def function_source(name, args, exprs) -> str:
+    """Source of ``def name(xp, *args)`` returning the tuple ``exprs`` (sympy expressions
+    in the symbols ``args``), with common subexpressions eliminated and elementary functions
+    taken from the array namespace ``xp``."""
     printer = _XpPrinter({"fully_qualified_modules": False})
     subs, reduced = sp.cse(list(exprs), symbols=sp.numbered_symbols("t"), optimizations="basic")
-    args = ", ".join(str(a) for a in ARGS[kind])
+    args = ", ".join(str(a) for a in args)
     lines = [f"def {name}(xp, {args}):"]
     for sym, val in subs:
         lines.append(f"    {sym} = {printer.doprint(val)}")
@@ -448,11 +457,15 @@ def main(argv=None) -> int:
         for name, (_, exprs) in derive_all().items():
             print(name, *exprs, sep="\n  ")
     if args.write:
-        text = generate_module()
-        with atomic_path(MODULE_PATH, suffix=".tmp") as tmp, open(tmp, "w") as fh:
-            fh.write(text)
-        print(f"wrote {MODULE_PATH}", file=sys.stderr)
+        write_generated(MODULE_PATH, generate_module())
     return 0
+
+
+def write_generated(path: Path, text: str) -> None:
+    """Write a generated module's ``text`` to ``path`` atomically and say so on stderr."""
+    with atomic_path(path, suffix=".tmp") as tmp, open(tmp, "w") as fh:
+        fh.write(text)
+    print(f"wrote {path}", file=sys.stderr)
 
 
 if __name__ == "__main__":
