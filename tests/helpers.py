@@ -51,3 +51,162 @@ def assert_statistically_close(estimate, expected, stderr, *, n_sigma: float = 5
         f"deviation {dev} exceeds {n_sigma} standard errors {stderr} (+ floor {floor}): "
         f"estimate {estimate}, expected {expected}"
     )
+
+
+def exact_disk_gas(
+    cell,
+    *,
+    n_particles=8,
+    amplitude=1.5e-3,
+    frequency=30.0,
+    phase=0.0,
+    duration=1.0,
+    fps=900.0,
+    side_restitution=None,
+    v0=0.3,
+    seed=0,
+):
+    """Exact event-driven trajectories of ``n_particles`` rough disks in ``cell`` (a
+    :class:`granmf.Cell`: size, disk, ``restitution``, ``beta0``, ``mu``, ``q``,
+    ``wall_restitution``) whose top and bottom walls move as ``A sin(2 pi f t + phase)``.
+
+    An independent fixture of :mod:`granmf.tracking`: straight free flights with constant
+    spin, pair contacts at the analytic root of ``|r12 + g12 t| = sigma`` collided by
+    :func:`granmf.collide` (Walton), moving-wall contacts found on a 20 us grid (a contact
+    missed between grid points would overlap by < 3e-12 m) and bisection and collided by
+    :func:`granmf.wall_collision`
+    (smooth; a disk leaves a moving wall at >= 1 mm/s relative speed, which stops a disk
+    riding on the wall from chattering), lateral walls fixed (restitution
+    ``side_restitution``, default the cell's alpha).
+    Returns a namespace with ``t`` (n_f,), ``x``, ``y``, ``angle``, ``vx``, ``vy``, ``w``
+    (n_f, N) sampled at ``fps`` from t = 0 (lab frame, y from the bottom wall's mean).
+    """
+    from types import SimpleNamespace
+
+    import granmf
+
+    rng = np.random.default_rng(seed)
+    a, sig, H, W = cell.radius, cell.diameter, cell.height, cell.width
+    om = 2 * np.pi * frequency
+    alpha = cell.wall_restitution
+    alpha_side = alpha if side_restitution is None else side_restitution
+    n = n_particles
+    pos = []
+    while len(pos) < n:  # random non-overlapping start, clear of the walls
+        p = rng.uniform([a, a + amplitude + 1e-4], [W - a, H - a - amplitude - 1e-4])
+        if all(np.hypot(*(p - q)) > sig * 1.01 for q in pos):
+            pos.append(p)
+    r = np.array(pos)
+    v = rng.normal(0, v0, (n, 2))
+    w = rng.normal(0, v0 / a, n)
+    th = rng.uniform(-np.pi, np.pi, n)
+    iu, ju = np.triu_indices(n, 1)
+    t = 0.0
+    n_f = int(duration * fps) + 1
+    tf = np.arange(n_f) / fps
+    rec = {k: np.empty((n_f, n)) for k in ("x", "y", "angle", "vx", "vy", "w")}
+    k_f = 0
+
+    def wall_y(s):
+        return amplitude * np.sin(om * s + phase)
+
+    h_grid = 2e-5  # |f''| <= A omega^2: a contact missed between grid points overlaps < 3e-12 m
+    grid = np.arange(1, 2501) * h_grid
+
+    def next_moving_wall(idx, t0):
+        """Earliest t > t0 of contact with the bottom (0) / top (1) wall for disks idx, or
+        the end of the search window at which to look again (-1)."""
+        out_t, out_w = np.full(len(idx), t0 + grid[-1]), np.full(len(idx), -1)
+        for side in (0, 1):
+            sgn = 1.0 if side == 0 else -1.0
+
+            def gap(tau, side=side, sgn=sgn):
+                yy = r[idx, 1, None] + v[idx, 1, None] * tau
+                return sgn * (yy - wall_y(t0 + tau) - (0.0 if side == 0 else H)) - a
+
+            f = gap(grid[None, :])
+            below = f < 0
+            first = np.where(below.any(1), below.argmax(1), -1)
+            for m in np.flatnonzero(first >= 0):
+                lo = 0.0 if first[m] == 0 else grid[first[m] - 1]
+                hi = grid[first[m]]
+                for _ in range(60):  # bisection to the first root in (lo, hi]
+                    mid = 0.5 * (lo + hi)
+                    fm = gap(np.array([mid]))[m, 0]
+                    lo, hi = (mid, hi) if fm >= 0 else (lo, mid)
+                if t0 + hi < out_t[m]:
+                    out_t[m], out_w[m] = t0 + hi, side
+        return out_t, out_w
+
+    wall_t, wall_k = next_moving_wall(np.arange(n), t)
+    while k_f < n_f:
+        d = r[iu] - r[ju]
+        g = v[iu] - v[ju]
+        b = (d * g).sum(1)
+        c = (d * d).sum(1) - sig**2
+        vv = (g * g).sum(1)
+        disc = b * b - vv * c
+        ok = (b < 0) & (disc > 0)
+        tp = np.where(ok, c / (-b + np.sqrt(np.where(ok, disc, 0.0))), np.inf)
+        tp = np.maximum(tp, 0.0)
+        with np.errstate(divide="ignore"):
+            tl = np.where(v[:, 0] < 0, (a - r[:, 0]) / v[:, 0], np.inf)
+            tr = np.where(v[:, 0] > 0, (W - a - r[:, 0]) / v[:, 0], np.inf)
+        tside = np.maximum(np.minimum(tl, tr), 0.0)
+        cand = [tp.min(), tside.min(), wall_t.min() - t]
+        kind = int(np.argmin(cand))
+        dt_ev = cand[kind]
+        t_ev = t + dt_ev
+        while k_f < n_f and tf[k_f] <= t_ev:  # frames in the free flight
+            s = tf[k_f] - t
+            for key, val in (
+                ("x", r[:, 0] + v[:, 0] * s),
+                ("y", r[:, 1] + v[:, 1] * s),
+                ("angle", th + w * s),
+                ("vx", v[:, 0]),
+                ("vy", v[:, 1]),
+                ("w", w),
+            ):
+                rec[key][k_f] = val
+            k_f += 1
+        r = r + v * dt_ev
+        th = th + w * dt_ev
+        t = t_ev
+        if kind == 0:
+            p = int(np.argmin(tp))
+            i, j = iu[p], ju[p]
+            nrm = (r[i] - r[j]) / np.hypot(*(r[i] - r[j]))
+            v1, v2, w1, w2 = granmf.collide(
+                v[i],
+                v[j],
+                w[i],
+                w[j],
+                nrm,
+                e=cell.restitution,
+                beta0=cell.beta0,
+                mu=cell.mu,
+                q=cell.q,
+                radius=a,
+            )
+            v[i], v[j], w[i], w[j] = v1, v2, w1, w2
+            moved = np.array([i, j])
+        elif kind == 1:
+            i = int(np.argmin(tside))
+            nrm = np.array([1.0, 0.0]) if r[i, 0] < W / 2 else np.array([-1.0, 0.0])
+            v[i], w[i] = granmf.wall_collision(
+                v[i], w[i], np.zeros(2), nrm, restitution=alpha_side, radius=a
+            )
+            moved = np.array([i])
+        elif wall_k[int(np.argmin(wall_t))] < 0:  # no contact yet: look again from here
+            moved = np.array([int(np.argmin(wall_t))])
+        else:
+            i = int(np.argmin(wall_t))
+            nrm = np.array([0.0, 1.0]) if wall_k[i] == 0 else np.array([0.0, -1.0])
+            vw = np.array([0.0, amplitude * om * np.cos(om * t + phase)])
+            v[i], w[i] = granmf.wall_collision(v[i], w[i], vw, nrm, restitution=alpha, radius=a)
+            # a disk riding on the wall would chatter (inelastic collapse): leave at >= 1 mm/s
+            v[i, 1] = vw[1] + nrm[1] * max(nrm[1] * (v[i, 1] - vw[1]), 1e-3)
+            moved = np.array([i])
+        nt, nk = next_moving_wall(moved, t)
+        wall_t[moved], wall_k[moved] = nt, nk
+    return SimpleNamespace(t=tf, **rec)

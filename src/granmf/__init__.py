@@ -65,6 +65,8 @@ _LAZY = {
     "solve_temperatures": "meanfield",
     "steady_state": "meanfield",
     "sweep": "meanfield",
+    "TrackingEstimate": "tracking",
+    "estimate_tracks": "tracking",
 }
 
 __all__ = [

@@ -23,6 +23,7 @@ COMMANDS = {
     "table1": ("_table1", "vibrated-cell DSMC of Table 1's runs and the flux-balance check"),
     "dsmc": ("_dsmc", "DSMC of the homogeneous rough gas: steady T_tr/T_rot, rates, a2"),
     "ode": ("_ode", "integrate Eq. (1): T_tr(t), T_rot(t) of a driven or cooling gas"),
+    "estimate": ("_estimate", "r, beta0, mu, alpha and cold-zone temperatures from tracks"),
 }
 
 

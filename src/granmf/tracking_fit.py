@@ -1,0 +1,229 @@
+"""Fits to the per-event measurements of tracked disks, and cold-zone temperatures.
+
+* ``r`` and ``alpha``: least-squares slopes through the origin, ``u' = -r u``
+  (``r = -sum u u' / sum u^2``) of the normal velocities after against before.
+* Walton's rule on the ``(cot gamma, beta)`` cloud (paper's Fig. 7):
+  ``beta = min(beta0, -1 + mu (1 + r) (1 + 1/q) cot gamma)``, i.e. for disks (``q = 1/2``)
+  the paper's ``1 + beta = 3 (1 + r) mu |cot gamma|`` on the sliding branch.  The weighted
+  least-squares fit of the two branches is exact: every split of the sorted cloud into a
+  sliding and a sticking part has closed-form branch fits, and the best split whose
+  breakpoint ``(1 + beta0)/s`` falls between the split points is the optimum.
+* Bootstrap over events (explicit seed) gives the 95 % percentile intervals.
+* Cold zone (``H_H <= y_cell <= d_v - H_H``): ``T_x = m <v_x^2>``, ``T_y = m <v_y^2>``,
+  ``T_rot = I <w^2>`` from central differences between frames (stencils that straddle a
+  contact are left out), minus the tracking-noise variance ``sigma^2 / (2 dt^2)`` of the
+  difference quotient; errors by jackknife over contiguous time batches.
+
+Reference: Grasselli, Bossis & Morini, section "Experiments", Figs. 7, 9, 10, Table 1.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .params import ParameterError
+from .tracking_table import Camera, Tracks
+
+__all__ = ["Estimate", "bootstrap_fits", "cold_zone", "velocity_distributions", "walton_fit"]
+
+#: β precision floor of the Walton fit's weights 1/(beta_err^2 + floor^2): below it all
+#: collisions count alike (exact data have beta_err = 0).
+BETA_FLOOR = 0.01
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """A fitted value with its bootstrap 95 % interval ``ci95 = (lo, hi)`` and standard
+    deviation ``stderr``."""
+
+    value: float
+    ci95: tuple
+    stderr: float
+
+    def to_dict(self) -> dict:
+        return {"value": self.value, "ci95": list(self.ci95), "stderr": self.stderr}
+
+
+def _through_origin(u, u2, c):
+    """``-sum c u u' / sum c u^2`` along the last axis (weights ``c``)."""
+    return -(c * u * u2).sum(-1) / (c * u * u).sum(-1)
+
+
+def walton_fit(cot, beta, weight=None, *, counts=None):
+    """Weighted least-squares fit of ``beta = min(beta0, -1 + s cot)``: returns
+    ``(beta0, s)`` (arrays over the leading axis of ``counts``, the bootstrap multiplicities,
+    shape ``(B, n)``; scalars without).  ``cot`` >= 0.  NaN when a branch has fewer than two
+    points."""
+    order = np.argsort(cot, kind="stable")
+    x, y = np.asarray(cot, float)[order], np.asarray(beta, float)[order]
+    w0 = np.ones_like(x) if weight is None else np.asarray(weight, float)[order]
+    c = np.ones((1, len(x))) if counts is None else np.asarray(counts, float)[:, order]
+    w = c * w0
+    z = y + 1.0
+
+    def csum(a):
+        return np.concatenate([np.zeros((a.shape[0], 1)), np.cumsum(a, axis=1)], axis=1)
+
+    # split j: points [0, j) slide, [j, n) stick
+    sxx, sxz, szz, sw = csum(w * x * x), csum(w * x * z), csum(w * z * z), csum(w)
+    syy, sy = csum(w * y * y), csum(w * y)
+    tot = lambda a: a[:, -1:]  # noqa: E731
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = sxz / sxx
+        b0 = (tot(sy) - sy) / (tot(sw) - sw)
+        sse = (szz - s * sxz) + (tot(syy) - syy) - b0 * (tot(sy) - sy)
+        xb = (1 + b0) / s
+    n = len(x)
+    j = np.arange(n + 1)
+    npts_slide = csum(c)  # number of (resampled) points on each branch
+    valid = (npts_slide >= 2) & (tot(npts_slide) - npts_slide >= 2) & (s > 0)
+    lo = np.r_[-np.inf, x][None, :]
+    hi = np.r_[x, np.inf][None, :]
+    consistent = valid & (xb >= lo) & (xb <= hi)
+    sse_c = np.where(consistent, sse, np.inf)
+    sse_v = np.where(valid, sse, np.inf)
+    best = np.where(np.isfinite(sse_c.min(1)), sse_c.argmin(1), sse_v.argmin(1))
+    rows = np.arange(w.shape[0])
+    ok = valid[rows, best]
+    out_b0 = np.where(ok, b0[rows, best], np.nan)
+    out_s = np.where(ok, s[rows, best], np.nan)
+    del j
+    if counts is None:
+        return float(out_b0[0]), float(out_s[0])
+    return out_b0, out_s
+
+
+def _ci(point, samples):
+    samples = samples[np.isfinite(samples)]
+    if len(samples) < 10 or not np.isfinite(point):
+        return Estimate(float(point), (math.nan, math.nan), math.nan)
+    lo, hi = np.percentile(samples, [2.5, 97.5])
+    return Estimate(float(point), (float(lo), float(hi)), float(samples.std(ddof=1)))
+
+
+def _counts(rng, n, n_boot):
+    idx = rng.integers(0, n, size=(n_boot, n))
+    counts = np.zeros((n_boot, n))
+    np.add.at(counts, (np.arange(n_boot)[:, None], idx), 1.0)
+    return counts
+
+
+def bootstrap_fits(coll, hits, *, q=0.5, n_boot=1000, seed=0):
+    """``r``, ``beta0``, ``mu`` (from :class:`~granmf.tracking_events.Collisions`) and
+    ``alpha`` of the moving walls, ``alpha_side`` of the lateral walls (from
+    :class:`~granmf.tracking_events.WallHits`) as :class:`Estimate` objects (bootstrap over
+    events with ``numpy.random.default_rng(seed)``)."""
+    if len(coll) == 0:
+        raise ParameterError("tracks", "no binary collision found",
+                             "trajectories with detected disk-disk collisions")  # fmt: skip
+    rng = np.random.default_rng(seed)
+    one = np.ones(len(coll))
+    r = _through_origin(coll.gn, coll.gn_post, one)
+    cb = _counts(rng, len(coll), n_boot)
+    r_b = _through_origin(coll.gn, coll.gn_post, cb)
+    weight = 1.0 / (np.nan_to_num(coll.beta_err, nan=np.inf) ** 2 + BETA_FLOOR**2)
+    b0, s = walton_fit(coll.cot_gamma, coll.beta, weight)
+    b0_b, s_b = walton_fit(coll.cot_gamma, coll.beta, weight, counts=cb)
+    k = 1 + 1 / q
+    out = {"r": _ci(r, r_b), "beta0": _ci(b0, b0_b),
+           "mu": _ci(s / ((1 + r) * k), s_b / ((1 + r_b) * k))}  # fmt: skip
+    for name, sel in (("alpha", hits.wall >= 2), ("alpha_side", hits.wall < 2)):
+        u, u2 = hits.u[sel], hits.u_post[sel]
+        if len(u) < 2:
+            out[name] = Estimate(math.nan, (math.nan, math.nan), math.nan)
+            continue
+        ch = _counts(rng, len(u), n_boot)
+        out[name] = _ci(_through_origin(u, u2, np.ones(len(u))), _through_origin(u, u2, ch))
+    return out
+
+
+# --------------------------------------------------------------------------- cold zone
+def _cold_samples(tracks: Tracks, camera: Camera, event_frames):
+    """Central-difference velocities of the cold zone: (batch time, vx, vy, w) per sample.
+
+    ``event_frames``: ``(frame index, disk)`` arrays of contacts; stencils ``k-1..k+1``
+    around them are left out."""
+    dt = camera.dt
+    x, y, th = tracks.x, tracks.y, tracks.angle
+    vx = (x[2:] - x[:-2]) / (2 * dt)
+    vy = (y[2:] - y[:-2]) / (2 * dt)
+    w = (th[2:] - th[:-2]) / (2 * dt)
+    y_cell = y[1:-1] - camera.wall_position(tracks.t[1:-1])[:, None]
+    hh, h = camera.cell.hot_layer, camera.cell.height
+    with np.errstate(invalid="ignore"):
+        ok = np.isfinite(vx) & np.isfinite(w) & (y_cell >= hh) & (y_cell <= h - hh)
+    k, p = event_frames
+    for off in (-1, 0, 1):
+        kk = k + off - 1  # central-difference row of frame k + off
+        m = (kk >= 0) & (kk < ok.shape[0])
+        ok[kk[m], p[m]] = False
+    rows = np.nonzero(ok)[0]
+    return rows, vx[ok], vy[ok], w[ok]
+
+
+def cold_zone(tracks: Tracks, camera: Camera, event_frames, *, sigma_pos=0.0, sigma_angle=0.0,
+              n_batches=20):  # fmt: skip
+    """Cold-zone ``T_x``, ``T_y``, ``T_rot`` (J), ``Ty_over_Tx`` and ``Ttr_over_Trot``
+    (``T_tr = (T_x + T_y)/2``) as ``{name: {"value", "ci95", "stderr", "raw"}}``; ``raw``
+    without the noise correction ``sigma^2 / (2 dt^2)`` (``sigma_pos`` m, ``sigma_angle``
+    rad per frame).  Jackknife over ``n_batches`` contiguous time batches; the 95 % interval
+    uses Student's t with ``n_batches - 1`` degrees of freedom."""
+    from scipy.stats import t as student
+
+    rows, vx, vy, w = _cold_samples(tracks, camera, event_frames)
+    if len(rows) < 2 * n_batches:
+        raise ParameterError("tracks", f"{len(rows)} cold-zone velocity samples",
+                             f">= {2 * n_batches} samples in the cold zone")  # fmt: skip
+    dt, m, inertia = camera.dt, camera.mass, camera.inertia
+    corr = np.array([m * sigma_pos**2, m * sigma_pos**2, inertia * sigma_angle**2]) / (2 * dt**2)
+    batch = np.minimum((rows * n_batches) // (len(tracks.t) - 2), n_batches - 1)
+    cnt = np.bincount(batch, minlength=n_batches).astype(float)
+    sums = np.stack([np.bincount(batch, m * vx**2, n_batches),
+                     np.bincount(batch, m * vy**2, n_batches),
+                     np.bincount(batch, inertia * w**2, n_batches)])  # fmt: skip
+    keep = cnt > 0
+    cnt, sums = cnt[keep], sums[:, keep]
+    nb = len(cnt)
+
+    def stats(s, c, sub):
+        """From summed energies ``s`` (3, ...) over ``c`` samples."""
+        tx, ty, tr = s / c - sub.reshape((3,) + (1,) * (s.ndim - 1))
+        return np.stack([tx, ty, tr, ty / tx, 0.5 * (tx + ty) / tr])
+
+    out = {}
+    for label, sub in (("value", corr), ("raw", np.zeros(3))):
+        full = stats(sums.sum(1), cnt.sum(), sub)
+        # leave-one-batch-out
+        jack = stats(sums.sum(1)[:, None] - sums, cnt.sum() - cnt, sub)
+        se = np.sqrt((nb - 1) / nb * ((jack - jack.mean(1, keepdims=True)) ** 2).sum(1))
+        out[label] = (full, se)
+    tq = student.ppf(0.975, nb - 1)
+    names = ("T_x", "T_y", "T_rot", "Ty_over_Tx", "Ttr_over_Trot")
+    res = {}
+    for k, name in enumerate(names):
+        v, se = out["value"][0][k], out["value"][1][k]
+        res[name] = {"value": float(v), "ci95": [float(v - tq * se), float(v + tq * se)],
+                     "stderr": float(se), "raw": float(out["raw"][0][k])}  # fmt: skip
+    res["n_samples"] = len(rows)
+    return res
+
+
+def velocity_distributions(tracks: Tracks, camera: Camera, event_frames, *, bins=41):
+    """Cold-zone distributions of ``v_x``, ``v_y`` (m/s) and ``w`` (rad/s) (Figs. 9-10):
+    ``{name: (centres, pdf, pdf_err, maxwell)}`` with Poisson errors and the Gaussian of the
+    measured variance (no noise correction)."""
+    _, vx, vy, w = _cold_samples(tracks, camera, event_frames)
+    out = {}
+    for name, v in (("vx", vx), ("vy", vy), ("w", w)):
+        lim = 4 * v.std()
+        counts, edges = np.histogram(v, bins=bins, range=(-lim, lim))
+        width = edges[1] - edges[0]
+        c = 0.5 * (edges[1:] + edges[:-1])
+        norm = len(v) * width
+        var = (v**2).mean()
+        gauss = np.exp(-(c**2) / (2 * var)) / math.sqrt(2 * math.pi * var)
+        out[name] = (c, counts / norm, np.sqrt(counts) / norm, gauss)
+    return out
