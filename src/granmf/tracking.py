@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .tracking_events import Collisions, WallHits, find_events
-from .tracking_fit import Estimate, bootstrap_fits, cold_zone, velocity_distributions
+from .tracking_fit import Estimate, bootstrap_fits, cold_zone, velocity_distributions, walton_fit
 from .tracking_synth import rendered_pixel_size, synthetic, true_cold_zone
 from .tracking_table import COLUMNS, Camera, Tracks, read_tracks
 
@@ -39,12 +39,14 @@ __all__ = [
     "WallHits",
     "estimate",
     "estimate_tracks",
+    "find_events",
     "plot_beta_gamma",
     "read_tracks",
     "rendered_pixel_size",
     "synthetic",
     "true_cold_zone",
     "velocity_distributions",
+    "walton_fit",
 ]
 
 

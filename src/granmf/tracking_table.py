@@ -152,17 +152,19 @@ def read_tracks(table, camera: Camera) -> Tracks:
     ids, col = np.unique(particle, return_inverse=True)
     if len(ids) < 2:
         raise ParameterError("tracks", f"{len(ids)} particle", "tables of >= 2 particles")
-    # rows of each particle in table order: frames must strictly increase
+    by_frame = np.lexsort((frame, col))
+    fs, cs = frame[by_frame], col[by_frame]
+    dup = (cs[1:] == cs[:-1]) & (fs[1:] == fs[:-1])
+    if dup.any():
+        k = int(np.flatnonzero(dup)[0])
+        raise ParameterError("tracks", f"duplicate rows (frame {fs[k]}, particle "
+                             f"{ids[cs[k]]:g})", "one row per (frame, particle)")  # fmt: skip
+    # rows of each particle in table order: frames must increase
     order = np.lexsort((np.arange(len(frame)), col))
     f_sorted, c_sorted = frame[order], col[order]
-    same = c_sorted[1:] == c_sorted[:-1]
-    step = np.diff(f_sorted)
-    if np.any(same & (step == 0)):
-        k = int(np.flatnonzero(same & (step == 0))[0])
-        raise ParameterError("tracks", f"duplicate rows (frame {f_sorted[k]}, particle "
-                             f"{ids[c_sorted[k]]:g})", "one row per (frame, particle)")  # fmt: skip
-    if np.any(same & (step < 0)):
-        k = int(np.flatnonzero(same & (step < 0))[0])
+    back = (c_sorted[1:] == c_sorted[:-1]) & (np.diff(f_sorted) < 0)
+    if back.any():
+        k = int(np.flatnonzero(back)[0])
         raise ParameterError("tracks", f"frame {f_sorted[k + 1]} after frame {f_sorted[k]} "
                              f"(particle {ids[c_sorted[k]]:g})",
                              "frame numbers increasing along each particle's rows")  # fmt: skip

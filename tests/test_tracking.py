@@ -1,0 +1,234 @@
+"""granmf.tracking: collision parameters and temperatures from tracked disks (issue 13).
+
+Exact trajectories come from the independent event-driven fixture ``helpers.exact_disk_gas``
+(analytic contact times, :func:`granmf.collide`, :func:`granmf.wall_collision`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+
+import numpy as np
+import pytest
+
+import granmf
+from granmf import tracking
+from granmf.cli import main
+from helpers import assert_statistically_close, exact_disk_gas
+
+WALL = {"amplitude": 1.5e-3, "frequency": 30.0, "phase": 0.4}
+
+
+def _gas(cell, *, duration=2.0, n=8, seed=1, fps=900.0, **kw):
+    return exact_disk_gas(cell, n_particles=n, duration=duration, fps=fps, seed=seed,
+                          **WALL, **kw)  # fmt: skip
+
+
+def _camera(cam):
+    return dataclasses.replace(cam, **WALL)
+
+
+@pytest.fixture(scope="module")
+def paper_gas():
+    return _gas(granmf.paper_cell(8), duration=3.0)
+
+
+@pytest.fixture(scope="module")
+def exact_estimate(paper_gas):
+    cell = granmf.paper_cell(8)
+    df, cam = tracking.synthetic(paper_gas, cell=cell, quantise=False)
+    return tracking.estimate(df, _camera(cam), n_boot=200), df, _camera(cam)
+
+
+def test_exact_tracks_recover_every_collision_parameter(exact_estimate):
+    est, _, cam = exact_estimate
+    cell = cam.cell
+    c = est.collisions
+    assert est.n_collisions > 50 and len(est.wall_hits) > 50
+    # each accepted collision: exactly the rule that generated it (rounding only)
+    np.testing.assert_allclose(c.r, cell.restitution, atol=1e-9)
+    beta_rule = granmf.tangential_restitution(np.abs(c.gn), np.abs(c.gt), e=cell.restitution,
+                                              beta0=cell.beta0, mu=cell.mu, q=cell.q)  # fmt: skip
+    np.testing.assert_allclose(c.beta, beta_rule, atol=1e-8)
+    assert (c.beta < cell.beta0 - 0.1).sum() > 10 and (c.beta > cell.beta0 - 1e-9).sum() > 10
+    np.testing.assert_allclose(np.linalg.norm(c.n, axis=1), 1.0, atol=1e-12)
+    for name, truth in (("r", 0.64), ("beta0", 0.7), ("mu", 0.14), ("alpha", 0.71),
+                        ("alpha_side", 0.71)):  # fmt: skip
+        assert getattr(est, name).value == pytest.approx(truth, abs=1e-8), name
+    assert est.noise["sigma_pos"] < 1e-12 and est.noise["sigma_angle"] < 1e-10
+
+
+def test_exact_contact_time_and_wall_velocity(exact_estimate, paper_gas):
+    est, _, cam = exact_estimate
+    c = est.collisions
+    # at the contact time the straight flights of the two disks touch: |r1 - r2| = 2a
+    f = c.frame
+    tau = c.t_c - paper_gas.t[f]
+    pos = np.stack([paper_gas.x, paper_gas.y], -1)
+    vel = np.stack([paper_gas.vx, paper_gas.vy], -1)
+    k = f - 2  # a pre-collision frame: straight line from there
+    r1 = pos[k, c.i] + vel[k, c.i] * (tau + 2 / cam.fps)[:, None]
+    r2 = pos[k, c.j] + vel[k, c.j] * (tau + 2 / cam.fps)[:, None]
+    np.testing.assert_allclose(np.linalg.norm(r1 - r2, axis=1), 2 * cam.radius, atol=1e-12)
+    np.testing.assert_allclose(c.n, (r1 - r2) / (2 * cam.radius), atol=1e-9)
+    h = est.wall_hits
+    moving = h.wall >= 2
+    np.testing.assert_allclose(h.V[moving], cam.wall_velocity(h.t_c[moving]) *
+                               np.where(h.wall[moving] == 2, 1, -1), atol=1e-12)  # fmt: skip
+    assert np.all(h.V[~moving] == 0)
+
+
+@pytest.mark.parametrize(
+    ("changes", "beta_exact"),
+    [({"mu": 0.0, "beta0": 0.7}, -1.0),  # smooth: no tangential impulse
+     ({"mu": math.inf, "beta0": 0.3}, 0.3),  # no sliding: constant beta0
+     ({"restitution": 1.0, "mu": math.inf, "beta0": -1.0}, -1.0)],  # elastic smooth
+)  # fmt: skip
+def test_exact_limits(changes, beta_exact):
+    cell = granmf.paper_cell(8, **changes)
+    src = _gas(cell, duration=1.0, seed=3)
+    df, cam = tracking.synthetic(src, cell=cell, quantise=False)
+    coll, _, _ = tracking.find_events(tracking.read_tracks(df, _camera(cam)), _camera(cam))
+    assert len(coll) > 10
+    np.testing.assert_allclose(coll.beta, beta_exact, atol=1e-8)
+    np.testing.assert_allclose(coll.r, cell.restitution, atol=1e-9)
+
+
+def test_camera_noise_estimates_within_their_intervals():
+    """Paper's resolution (720 px), quantised holes and 0.1 px noise at 900 fps: the
+    bootstrap intervals hold the truth, and the pooled noise is the rendered one."""
+    cell = granmf.paper_cell(8, restitution=0.8, beta0=0.4, mu=0.25)
+    src = _gas(cell, duration=3.0, seed=5)
+    df, cam = tracking.synthetic(src, cell=cell, noise_px=0.1, seed=2)
+    est = tracking.estimate(df, _camera(cam), n_boot=400, seed=1)
+    for name, truth in (("r", 0.8), ("beta0", 0.4), ("mu", 0.25), ("alpha", 0.71)):
+        e = getattr(est, name)
+        assert_statistically_close(e.value, truth, e.stderr, n_sigma=4)
+    # hole coordinates: uniform rounding (1/12 px^2) + noise, averaged over two holes
+    sigma = cam.pixel_size * math.sqrt((1 / 12 + 0.1**2) / 2)
+    assert est.noise["sigma_pos"] == pytest.approx(sigma, rel=0.15)
+    truth = tracking.true_cold_zone(src, _camera(cam))
+    for name in ("T_x", "T_y", "T_rot", "Ty_over_Tx", "Ttr_over_Trot"):
+        e = est.cold_zone[name]
+        assert_statistically_close(e["value"], truth[name], e["stderr"], n_sigma=4)
+
+
+def test_wrapped_angles_lost_frames_and_trackpy_columns(exact_estimate):
+    est, df, cam = exact_estimate
+    # wrapped angles (synthetic already wraps) vs unwrapped: same answer
+    unwrapped = df.copy()
+    unwrapped["angle"] = np.unwrap(df["angle"].to_numpy().reshape(-1, 8), axis=0).ravel()
+    est2 = tracking.estimate(unwrapped, cam, n_boot=50)
+    assert est2.beta0.value == pytest.approx(est.beta0.value, abs=1e-10)
+    # extra trackpy columns are ignored; 2 % lost rows still give the exact parameters
+    lost = df.sample(frac=0.98, random_state=0).sort_values(["frame", "particle"])
+    lost = lost.assign(mass=1.0, size=2.0, ecc=0.1, signal=3.0, raw_mass=4.0, ep=0.01)
+    est3 = tracking.estimate(lost, cam, n_boot=50)
+    assert est3.n_collisions > 0.8 * est.n_collisions
+    assert est3.r.value == pytest.approx(0.64, abs=1e-8)
+    assert est3.mu.value == pytest.approx(0.14, abs=1e-8)
+
+
+def test_bootstrap_is_seeded(exact_estimate):
+    _, df, cam = exact_estimate
+    noisy = df.assign(x=df.x + np.random.default_rng(0).normal(0, 0.2, len(df)))
+    a, b = (tracking.estimate(noisy, cam, n_boot=50, seed=7) for _ in range(2))
+    assert a.to_dict() == b.to_dict()
+
+
+def test_walton_fit_is_the_least_squares_optimum():
+    rng = np.random.default_rng(0)
+    cot = rng.uniform(0, 8, 300)
+    beta = np.minimum(0.6, -1 + 0.9 * cot) + rng.normal(0, 0.05, 300)
+    b0, s = tracking.walton_fit(cot, beta)
+
+    def sse(p):
+        return ((beta - np.minimum(p[0], -1 + p[1] * cot)) ** 2).sum()
+
+    grid = [(b0 + db, s + ds) for db in np.linspace(-0.02, 0.02, 21)
+            for ds in np.linspace(-0.05, 0.05, 21)]  # fmt: skip
+    assert sse((b0, s)) <= min(sse(p) for p in grid) + 1e-12
+
+
+# --------------------------------------------------------------------------- CLI, bad input
+@pytest.fixture(scope="module")
+def csv_path(exact_estimate, tmp_path_factory):
+    _, df, _ = exact_estimate
+    path = tmp_path_factory.mktemp("tracks") / "tracks.csv.gz"
+    df.to_csv(path, index=False)
+    return path
+
+
+def _cli(path, cam, *extra):
+    return ["estimate", str(path), "--fps", str(cam.fps), "--pixel-size", repr(cam.pixel_size),
+            "--amplitude", "1.5e-3", "--frequency", "30", "--phase", "0.4", "--n-boot", "100",
+            *extra]  # fmt: skip
+
+
+def test_cli_json_and_plot(csv_path, exact_estimate, capsys, tmp_path):
+    _, _, cam = exact_estimate
+    plot = tmp_path / "fig7.png"
+    assert main(_cli(csv_path, cam, "--format", "json", "--plot", str(plot))) == 0
+    d = json.loads(capsys.readouterr().out)
+    for k in ("r", "beta0", "mu", "alpha"):
+        assert set(d[k]) >= {"value", "ci95"}
+    assert d["r"]["value"] == pytest.approx(0.64, abs=1e-8) and d["n_collisions"] > 50
+    assert set(d["cold_zone"]) == {"T_x", "T_y", "T_rot", "Ty_over_Tx", "Ttr_over_Trot"}
+    assert plot.stat().st_size > 1000
+    assert main(_cli(csv_path, cam)) == 0
+    assert "beta0" in capsys.readouterr().out
+
+
+def _bad_tables(df):
+    nan = df.copy()
+    nan.loc[5, "x"] = np.nan
+    rev = df.copy()
+    rev.loc[[0, 8], "frame"] = rev.loc[[8, 0], "frame"].to_numpy()  # particle 0: frames 1, 0
+    far = df.copy()
+    far["x"] = far["x"] + 100 * far["particle"]  # disks never meet
+    return {
+        "missing columns": df.drop(columns=["angle"]),
+        "NaN": nan,
+        "duplicate": pd_concat(df, df.iloc[[3]]),
+        "single particle": df[df.particle == 0],
+        "non-monotonic": rev,
+        "no collision": far[far.frame < 300],
+    }
+
+
+def pd_concat(a, b):
+    import pandas as pd
+
+    return pd.concat([a, b], ignore_index=True)
+
+
+@pytest.mark.parametrize(
+    ("case", "words"),
+    [("missing columns", "missing ['angle']"), ("NaN", "NaN"), ("duplicate", "duplicate"),
+     ("single particle", ">= 2 particles"), ("non-monotonic", "increasing"),
+     ("no collision", "no binary collision")],
+)  # fmt: skip
+def test_bad_input_one_line_exit_2(case, words, exact_estimate, tmp_path, capsys):
+    _, df, cam = exact_estimate
+    bad = _bad_tables(df)[case]
+    with pytest.raises(granmf.ParameterError, match=words.replace("[", r"\[").replace("]", r"\]")):
+        tracking.estimate(bad, cam, n_boot=20)
+    path = tmp_path / "bad.csv"
+    bad.to_csv(path, index=False)
+    assert main(_cli(path, cam, "--format", "json")) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and len(err.strip().splitlines()) == 1 and words in err
+
+
+def test_import_granmf_stays_light():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, granmf; granmf.paper_cell;"
+        "assert 'pandas' not in sys.modules and 'granmf.tracking' not in sys.modules"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
