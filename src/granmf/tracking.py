@@ -85,7 +85,7 @@ class TrackingEstimate:
         return out
 
 
-def estimate(table, camera: Camera, *, gap=2, max_fit=20, n_boot=1000, n_mc=64, n_batches=20,
+def estimate(table, camera: Camera, *, gap=2, max_fit=20, n_boot=1000, n_mc=32, n_batches=20,
              seed=0) -> TrackingEstimate:  # fmt: skip
     """Estimate ``r``, ``beta0``, ``mu``, ``alpha`` and the cold-zone temperatures from a
     trajectory table (DataFrame or CSV path; see :mod:`granmf.tracking_table`).

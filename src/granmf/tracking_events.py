@@ -84,15 +84,18 @@ class WallHits:
 
 
 # --------------------------------------------------------------------------- candidates
-def _local_minima(d, slack):
+def _local_minima(d, slack, reach=np.inf):
     """Frames k (axis 0) where ``d`` has a local minimum within ``1.5 * max step + slack``
-    above zero: ``d[k] <= d[k-1]``, ``d[k] < d[k+1]``.  NaN frames never qualify."""
-    prev, cur, nxt = d[:-2], d[1:-1], d[2:]
+    above zero: ``d[k] <= d[k-1]``, ``d[k] < d[k+1]``.  NaN frames never qualify; only
+    frames with ``d < reach`` are examined (``reach`` bounds ``1.5 * step + slack``)."""
+    with np.errstate(invalid="ignore"):
+        k, c = np.nonzero(d[1:-1] < reach)
+    k = k + 1
+    prev, cur, nxt = d[k - 1, c], d[k, c], d[k + 1, c]
     step = np.fmax(np.abs(cur - prev), np.abs(nxt - cur))
     with np.errstate(invalid="ignore"):
         hit = (cur <= prev) & (cur < nxt) & (cur < 1.5 * step + slack)
-    k, c = np.nonzero(hit)
-    return k + 1, c, cur[k, c]
+    return k[hit], c[hit], cur[hit]
 
 
 def _merge(k, key, d, window):
@@ -109,16 +112,30 @@ def _merge(k, key, d, window):
     return np.sort(order[best[first]])
 
 
+def _max_step(tracks: Tracks):
+    """Largest displacement of any disk between consecutive frames (m)."""
+    with np.errstate(invalid="ignore"):
+        step = np.hypot(np.diff(tracks.x, axis=0), np.diff(tracks.y, axis=0))
+    return float(np.nanmax(step)) if np.isfinite(step).any() else 0.0
+
+
 def _pair_candidates(tracks: Tracks, sigma, slack, window, chunk=8192):
     n = tracks.x.shape[1]
+    reach = 1.5 * 2 * _max_step(tracks) + slack  # a pair's distance changes <= 2 max steps
     i, j = np.triu_indices(n, 1)
     ks, ps, ds = [], [], []
     n_f = len(tracks.t)
     for s in range(0, n_f, chunk):
         lo, hi = max(s - 1, 0), min(s + chunk + 1, n_f)
-        dx = tracks.x[lo:hi, i] - tracks.x[lo:hi, j]
-        dy = tracks.y[lo:hi, i] - tracks.y[lo:hi, j]
-        k, p, d = _local_minima(np.hypot(dx, dy) - sigma, slack)
+        xs, ys = tracks.x[lo:hi], tracks.y[lo:hi]
+        dx = xs[:, i] - xs[:, j]
+        dy = ys[:, i] - ys[:, j]
+        d2 = dx * dx
+        d2 += dy * dy
+        with np.errstate(invalid="ignore"):
+            near = np.flatnonzero((d2 < (sigma + reach) ** 2).any(0))  # pairs ever close
+        k, p, d = _local_minima(np.sqrt(d2[:, near]) - sigma, slack, reach)
+        p = near[p]
         keep = (k + lo >= s) & (k + lo < s + chunk)
         ks.append(k[keep] + lo)
         ps.append(p[keep])
@@ -195,26 +212,32 @@ def _pooled_variance(rss, npts):
 
 
 def _fit_ok(rss, npts, var, *, floor):
-    from scipy.stats import chi2
+    from scipy.special import chdtri
 
     dof = np.maximum(npts - 2, 1)
-    limit = chi2.ppf(0.999, dof) / dof
+    limit = chdtri(dof, 0.001) / dof  # 99.9 % point of chi2_dof / dof
     return (npts >= 3) & np.all(rss / dof[None] <= limit[None] * (var[:, None] + floor), axis=0)
 
 
 def _draw(coef, inv, var, rng, n_mc):
     """``n_mc`` Monte-Carlo draws of fitted (c0, c1) around the fit (leading axis), plus
     the fit itself at index 0: shape (n_mc + 1, 3, n, 2)."""
-    chol = np.linalg.cholesky(inv)  # (n, 2, 2)
-    z = rng.standard_normal((n_mc, *coef.shape))
-    sd = np.sqrt(var)[None, :, None, None]
-    draws = coef[None] + sd * np.einsum("nab,kqnb->kqna", chol, z)
-    return np.concatenate([coef[None], draws])
+    # Cholesky factor of the 2 x 2 covariance (per unit variance), written out
+    l00 = np.sqrt(inv[:, 0, 0])
+    l10 = inv[:, 1, 0] / l00
+    l11 = np.sqrt(np.maximum(inv[:, 1, 1] - l10**2, 0.0))
+    z = rng.standard_normal((2, n_mc, *coef.shape[:2]))
+    sd = np.sqrt(var)[None, :, None]
+    out = np.empty((n_mc + 1, *coef.shape))
+    out[0] = coef
+    out[1:, ..., 0] = coef[..., 0] + sd * l00 * z[0]
+    out[1:, ..., 1] = coef[..., 1] + sd * (l10 * z[0] + l11 * z[1])
+    return out
 
 
 # --------------------------------------------------------------------------- events
 def find_events(tracks: Tracks, camera: Camera, *, gap=2, max_fit=20, slack_px=3.0,
-                n_mc=64, seed=0):  # fmt: skip
+                n_mc=32, seed=0):  # fmt: skip
     """Detect and measure the binary collisions and wall hits of ``tracks``.
 
     ``gap``: the fits use frames ``<= k - gap`` and ``>= k + gap`` around the closest frame
@@ -227,8 +250,10 @@ def find_events(tracks: Tracks, camera: Camera, *, gap=2, max_fit=20, slack_px=3
     slack = slack_px * camera.pixel_size
     pk, pi, pj = _pair_candidates(tracks, sigma, slack, 2 * gap)
     wk, wp, ww, wd = [], [], [], []
+    reach = 1.5 * (_max_step(tracks) + camera.amplitude * 2 * np.pi * camera.frequency
+                   * camera.dt) + slack  # fmt: skip
     for w, g in enumerate(_wall_gaps(tracks, camera)):
-        k, c, d = _local_minima(g, slack)
+        k, c, d = _local_minima(g, slack, reach)
         wk.append(k)
         wp.append(c)
         ww.append(np.full(len(k), w))

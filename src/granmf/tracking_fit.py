@@ -8,7 +8,7 @@
   least-squares fit of the two branches is exact: every split of the sorted cloud into a
   sliding and a sticking part has closed-form branch fits, and the best split whose
   breakpoint ``(1 + beta0)/s`` falls between the split points is the optimum.
-* Bootstrap over events (explicit seed) gives the 95 % percentile intervals.
+* The bootstrap over events (explicit seed) gives the 95 % percentile intervals.
 * Cold zone (``H_H <= y_cell <= d_v - H_H``): ``T_x = m <v_x^2>``, ``T_y = m <v_y^2>``,
   ``T_rot = I <w^2>`` from central differences between frames (stencils that straddle a
   contact are left out), minus the tracking-noise variance ``sigma^2 / (2 dt^2)`` of the
@@ -48,51 +48,71 @@ class Estimate:
 
 
 def _through_origin(u, u2, c):
-    """``-sum c u u' / sum c u^2`` along the last axis (weights ``c``)."""
-    return -(c * u * u2).sum(-1) / (c * u * u).sum(-1)
+    """``-sum c u u' / sum c u^2`` over events (weights ``c``, (n,) or (B, n))."""
+    return -(c @ (u * u2)) / (c @ (u * u))
+
+
+def _split_fits(x, y, w0, c, lo, hi):
+    """Branch fits for the splits ``j`` in ``[lo, hi]`` (points ``[0, j)`` slide): returns
+    ``(beta0, s, best)`` per row of the multiplicities ``c`` (B, n); ``best`` is the chosen
+    split (the least-squares optimum among consistent splits)."""
+    z = y + 1.0
+    vals = np.stack([w0 * x * x, w0 * x * z, w0 * z * z, w0, w0 * y * y, w0 * y,
+                     np.ones_like(x)], axis=1)  # fmt: skip
+    total = c @ vals  # (B, 7)
+    start = c[:, :lo] @ vals[:lo]
+    pre = start[:, None, :] + np.concatenate(
+        [np.zeros((c.shape[0], 1, 7)), np.cumsum(c[:, lo:hi, None] * vals[None, lo:hi], axis=1)],
+        axis=1,
+    )  # prefix sums for j = lo..hi: (B, hi - lo + 1, 7)
+    sxx, sxz, szz, sw, syy, sy, cnt = np.moveaxis(pre, -1, 0)
+    t = total[:, None, :]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = sxz / sxx
+        b0 = (t[..., 5] - sy) / (t[..., 3] - sw)
+        sse = (szz - s * sxz) + (t[..., 4] - syy) - b0 * (t[..., 5] - sy)
+        xb = (1 + b0) / s
+    valid = (cnt >= 2) & (t[..., 6] - cnt >= 2) & (s > 0)
+    j = np.arange(lo, hi + 1)
+    xlo = np.where(j > 0, x[np.maximum(j - 1, 0)], -np.inf)[None]
+    xhi = np.where(j < len(x), x[np.minimum(j, len(x) - 1)], np.inf)[None]
+    consistent = valid & (xb >= xlo) & (xb <= xhi)
+    sse_c = np.where(consistent, sse, np.inf)
+    sse_v = np.where(valid, sse, np.inf)
+    best = np.where(np.isfinite(sse_c.min(1)), sse_c.argmin(1), sse_v.argmin(1))
+    rows = np.arange(c.shape[0])
+    ok = valid[rows, best]
+    return (np.where(ok, b0[rows, best], np.nan), np.where(ok, s[rows, best], np.nan),
+            np.where(ok, best + lo, -1))  # fmt: skip
 
 
 def walton_fit(cot, beta, weight=None, *, counts=None):
     """Weighted least-squares fit of ``beta = min(beta0, -1 + s cot)``: returns
-    ``(beta0, s)`` (arrays over the leading axis of ``counts``, the bootstrap multiplicities,
-    shape ``(B, n)``; scalars without).  ``cot`` >= 0.  NaN when a branch has fewer than two
-    points."""
+    ``(beta0, s)``, arrays over the rows of ``counts`` (bootstrap multiplicities, shape
+    ``(B, n)``) or scalars without.  ``cot`` >= 0.  NaN when a branch has fewer than two
+    points.  Bootstrap rows search the splits within a band around the full-data optimum,
+    widened until no row's optimum sits on its edge."""
     order = np.argsort(cot, kind="stable")
     x, y = np.asarray(cot, float)[order], np.asarray(beta, float)[order]
     w0 = np.ones_like(x) if weight is None else np.asarray(weight, float)[order]
-    c = np.ones((1, len(x))) if counts is None else np.asarray(counts, float)[:, order]
-    w = c * w0
-    z = y + 1.0
-
-    def csum(a):
-        return np.concatenate([np.zeros((a.shape[0], 1)), np.cumsum(a, axis=1)], axis=1)
-
-    # split j: points [0, j) slide, [j, n) stick
-    sxx, sxz, szz, sw = csum(w * x * x), csum(w * x * z), csum(w * z * z), csum(w)
-    syy, sy = csum(w * y * y), csum(w * y)
-    tot = lambda a: a[:, -1:]  # noqa: E731
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = sxz / sxx
-        b0 = (tot(sy) - sy) / (tot(sw) - sw)
-        sse = (szz - s * sxz) + (tot(syy) - syy) - b0 * (tot(sy) - sy)
-        xb = (1 + b0) / s
     n = len(x)
-    j = np.arange(n + 1)
-    npts_slide = csum(c)  # number of (resampled) points on each branch
-    valid = (npts_slide >= 2) & (tot(npts_slide) - npts_slide >= 2) & (s > 0)
-    lo = np.r_[-np.inf, x][None, :]
-    hi = np.r_[x, np.inf][None, :]
-    consistent = valid & (xb >= lo) & (xb <= hi)
-    sse_c = np.where(consistent, sse, np.inf)
-    sse_v = np.where(valid, sse, np.inf)
-    best = np.where(np.isfinite(sse_c.min(1)), sse_c.argmin(1), sse_v.argmin(1))
-    rows = np.arange(w.shape[0])
-    ok = valid[rows, best]
-    out_b0 = np.where(ok, b0[rows, best], np.nan)
-    out_s = np.where(ok, s[rows, best], np.nan)
-    del j
+    b0, s, best = _split_fits(x, y, w0, np.ones((1, n)), 0, n)
     if counts is None:
-        return float(out_b0[0]), float(out_s[0])
+        return float(b0[0]), float(s[0])
+    c_all = np.asarray(counts, float)[:, order]
+    j0 = int(best[0]) if best[0] >= 0 else n // 2
+    out_b0, out_s = np.empty(len(c_all)), np.empty(len(c_all))
+    for r0 in range(0, len(c_all), 200):  # rows in chunks: bounded memory
+        c = c_all[r0 : r0 + 200]
+        m = max(50, n // 20)
+        while True:
+            lo, hi = max(j0 - m, 0), min(j0 + m, n)
+            b, sl, bst = _split_fits(x, y, w0, c, lo, hi)
+            edge = ((bst == lo) & (lo > 0)) | ((bst == hi) & (hi < n))
+            if not edge.any() or (lo == 0 and hi == n):
+                break
+            m *= 2
+        out_b0[r0 : r0 + 200], out_s[r0 : r0 + 200] = b, sl
     return out_b0, out_s
 
 
@@ -105,10 +125,9 @@ def _ci(point, samples):
 
 
 def _counts(rng, n, n_boot):
-    idx = rng.integers(0, n, size=(n_boot, n))
-    counts = np.zeros((n_boot, n))
-    np.add.at(counts, (np.arange(n_boot)[:, None], idx), 1.0)
-    return counts
+    """Bootstrap multiplicities (B, n): each row draws ``n`` events with replacement."""
+    idx = rng.integers(0, n, size=(n_boot, n)) + n * np.arange(n_boot)[:, None]
+    return np.bincount(idx.ravel(), minlength=n_boot * n).reshape(n_boot, n).astype(float)
 
 
 def bootstrap_fits(coll, hits, *, q=0.5, n_boot=1000, seed=0):
@@ -171,7 +190,7 @@ def cold_zone(tracks: Tracks, camera: Camera, event_frames, *, sigma_pos=0.0, si
     without the noise correction ``sigma^2 / (2 dt^2)`` (``sigma_pos`` m, ``sigma_angle``
     rad per frame).  Jackknife over ``n_batches`` contiguous time batches; the 95 % interval
     uses Student's t with ``n_batches - 1`` degrees of freedom."""
-    from scipy.stats import t as student
+    from scipy.special import stdtrit
 
     rows, vx, vy, w = _cold_samples(tracks, camera, event_frames)
     if len(rows) < 2 * n_batches:
@@ -200,7 +219,7 @@ def cold_zone(tracks: Tracks, camera: Camera, event_frames, *, sigma_pos=0.0, si
         jack = stats(sums.sum(1)[:, None] - sums, cnt.sum() - cnt, sub)
         se = np.sqrt((nb - 1) / nb * ((jack - jack.mean(1, keepdims=True)) ** 2).sum(1))
         out[label] = (full, se)
-    tq = student.ppf(0.975, nb - 1)
+    tq = stdtrit(nb - 1, 0.975)
     names = ("T_x", "T_y", "T_rot", "Ty_over_Tx", "Ttr_over_Trot")
     res = {}
     for k, name in enumerate(names):

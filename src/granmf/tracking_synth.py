@@ -32,6 +32,8 @@ def rendered_pixel_size(cell: Cell, pixels: int = 720) -> float:
 
 def _frames(source):
     if hasattr(source, "frames") and not hasattr(source, "t"):
+        if source.frames is None:
+            raise ParameterError("source", "a run without frames", "runs with record_frames=True")
         source = source.frames
     try:
         t = np.asarray(source.t, float)
@@ -57,8 +59,27 @@ def _stride(t, fps):
     return stride, fps
 
 
+def _wall_motion(source, t, amplitude, frequency):
+    """(A, f, phase at the first frame) from the arguments or an EDMD result's ``params``;
+    checked against the frames' ``wall_y = A sin(2 pi f t)`` when they have it."""
+    params = getattr(source, "params", None) or {}
+    amp = params.get("amplitude", 0.0) if amplitude is None else amplitude
+    freq = params.get("frequency", 0.0) if frequency is None else frequency
+    phase = float(np.mod(2 * np.pi * freq * t[0], 2 * np.pi))
+    frames = getattr(source, "frames", source)
+    wall_y = getattr(frames, "wall_y", None)
+    if wall_y is not None:
+        model = amp * np.sin(2 * np.pi * freq * t)
+        if np.max(np.abs(model - np.asarray(wall_y, float))) > 1e-9 + 1e-6 * amp:
+            raise ParameterError(
+                "amplitude, frequency", (amp, freq), "the wall motion of the frames' wall_y"
+            )
+    return amp, freq, phase
+
+
 def synthetic(source, *, cell: Cell, fps=None, pixel_size=None, noise_px=0.0, angle_noise=0.0,
-              quantise=True, hole_offset=None, lost=0.0, seed=0):  # fmt: skip
+              quantise=True, hole_offset=None, lost=0.0, amplitude=None, frequency=None,
+              seed=0):  # fmt: skip
     """Trajectory table (pandas DataFrame: ``frame``, ``particle``, ``x``, ``y`` in pixels,
     ``angle`` in rad wrapped to (-pi, pi]) of exact trajectories ``source`` seen by a camera.
 
@@ -67,13 +88,15 @@ def synthetic(source, *, cell: Cell, fps=None, pixel_size=None, noise_px=0.0, an
     Gaussian noise per hole coordinate (pixels); ``angle_noise`` (rad); ``quantise``: round
     hole positions to pixels; ``hole_offset``: hole distance from the centre (m, default half
     the radius); ``lost``: fraction of rows dropped at random (lost tracks); ``seed``.
-    Frame 0 is the source's first frame.  Returns ``(table, camera)`` with the matching
-    :class:`~granmf.tracking_table.Camera` (without wall motion: set it with
-    ``dataclasses.replace``).
+    ``amplitude`` (m), ``frequency`` (Hz): the wall motion ``A sin(2 pi f t)`` (default an
+    EDMD result's, else none).  Frame 0 is the source's first frame.  Returns
+    ``(table, camera)`` with the matching :class:`~granmf.tracking_table.Camera` (its
+    ``phase`` is the wall phase at frame 0).  ``source``: an EDMD result or its frames.
     """
     import pandas as pd
 
     _, t, x, y, th = _frames(source)
+    amp, freq, phase = _wall_motion(source, t, amplitude, frequency)
     ps = rendered_pixel_size(cell) if pixel_size is None else pixel_size
     check_range("pixel_size", ps, 0.0, math.inf, lo_open=True)
     check_range("noise_px", noise_px, 0.0, math.inf)
@@ -109,7 +132,8 @@ def synthetic(source, *, cell: Cell, fps=None, pixel_size=None, noise_px=0.0, an
     })  # fmt: skip
     if lost > 0:
         df = df[rng.random(len(df)) >= lost].reset_index(drop=True)
-    return df, Camera(fps=fps, pixel_size=ps, cell=cell)
+    camera = Camera(fps=fps, pixel_size=ps, cell=cell, amplitude=amp, frequency=freq, phase=phase)
+    return df, camera
 
 
 def true_cold_zone(source, camera: Camera, *, fps=None):
