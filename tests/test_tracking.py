@@ -140,16 +140,17 @@ def test_bootstrap_is_seeded(exact_estimate):
 
 def test_walton_fit_is_the_least_squares_optimum():
     rng = np.random.default_rng(0)
-    cot = rng.uniform(0, 8, 300)
-    beta = np.minimum(0.6, -1 + 0.9 * cot) + rng.normal(0, 0.05, 300)
-    b0, s = tracking.walton_fit(cot, beta)
+    nn, tt = rng.uniform(0.05, 0.5, 300), rng.uniform(0.0, 0.3, 300)
+    dd = np.minimum(1.6 * tt, 0.9 * nn) + rng.normal(0, 0.005, 300)
+    b0, s = tracking.walton_fit(nn, tt, dd)
 
     def sse(p):
-        return ((beta - np.minimum(p[0], -1 + p[1] * cot)) ** 2).sum()
+        return ((dd - np.minimum((1 + p[0]) * tt, p[1] * nn)) ** 2).sum()
 
     grid = [(b0 + db, s + ds) for db in np.linspace(-0.02, 0.02, 21)
             for ds in np.linspace(-0.05, 0.05, 21)]  # fmt: skip
     assert sse((b0, s)) <= min(sse(p) for p in grid) + 1e-12
+    assert_statistically_close([b0, s], [0.6, 0.9], [0.02, 0.02])
 
 
 # --------------------------------------------------------------------------- CLI, bad input

@@ -86,14 +86,16 @@ class TrackingEstimate:
 
 
 def estimate(table, camera: Camera, *, gap=2, max_fit=20, n_boot=1000, n_mc=32, n_batches=20,
-             seed=0) -> TrackingEstimate:  # fmt: skip
+             smooth_walls=True, seed=0) -> TrackingEstimate:  # fmt: skip
     """Estimate ``r``, ``beta0``, ``mu``, ``alpha`` and the cold-zone temperatures from a
     trajectory table (DataFrame or CSV path; see :mod:`granmf.tracking_table`).
 
     ``gap``, ``max_fit``: the line fits use at most ``max_fit`` frames on each side, from
     ``gap`` frames away from the closest frame of a contact; ``n_boot``: bootstrap
     resamples; ``n_mc``: Monte-Carlo draws of each line fit; ``n_batches``: time batches of
-    the temperature errors; ``seed``: the random seed of the bootstrap and Monte Carlo.
+    the temperature errors; ``smooth_walls``: use only wall hits that keep the velocity along
+    the wall and the spin (``False`` for rough walls); ``seed``: the random seed of the
+    bootstrap and Monte Carlo.
     Raises :class:`~granmf.ParameterError` on bad input or when no collision is found.
     """
     from .params import ParameterError
@@ -104,7 +106,7 @@ def estimate(table, camera: Camera, *, gap=2, max_fit=20, n_boot=1000, n_mc=32, 
             raise ParameterError(name, value, f"integers >= {lo}")
     tracks = read_tracks(table, camera)
     coll, hits, info = find_events(tracks, camera, gap=gap, max_fit=max_fit, n_mc=n_mc,
-                                   seed=seed)  # fmt: skip
+                                   smooth_walls=smooth_walls, seed=seed)  # fmt: skip
     fits = bootstrap_fits(coll, hits, q=camera.q, n_boot=n_boot, seed=seed)
     cz = cold_zone(tracks, camera, info["event_frames"], sigma_pos=info["sigma_pos"],
                    sigma_angle=info["sigma_angle"], n_batches=n_batches)  # fmt: skip

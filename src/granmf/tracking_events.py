@@ -35,7 +35,9 @@ class Collisions:
     disks ``i``, ``j`` (columns of :class:`Tracks`), contact time ``t_c`` (s), normal ``n``
     (n, 2) from ``j`` to ``i``, normal and tangential contact velocities before (``gn``,
     ``gt``) and after (``gn_post``, ``gt_post``) (m/s), ``r``, ``beta``, ``cot_gamma`` and
-    their Monte-Carlo standard deviations ``r_err``, ``beta_err``, ``cot_gamma_err``."""
+    their Monte-Carlo standard deviations ``r_err``, ``beta_err``, ``cot_gamma_err``;
+    ``cov``: Monte-Carlo (co)variances (m^2/s^2) ``gn``, ``gn_gn_post`` and, with ``N = |g_n|``,
+    ``T = |g_t|``, ``D = (1 + beta) T``: ``N``, ``T``, ``N_D``, ``T_D``."""
 
     frame: np.ndarray
     i: np.ndarray
@@ -52,6 +54,7 @@ class Collisions:
     r_err: np.ndarray
     beta_err: np.ndarray
     cot_gamma_err: np.ndarray
+    cov: dict
 
     def __len__(self):
         return len(self.frame)
@@ -67,7 +70,8 @@ class WallHits:
     """Accepted wall hits: ``frame``, disk ``i``, ``wall`` index into :data:`WALLS` (0 left,
     1 right, 2 bottom, 3 top), contact time ``t_c`` (s), wall velocity ``V`` (m/s, along its
     normal), normal velocities relative to the wall before ``u`` (< 0) and after ``u_post``
-    (m/s), ``alpha = -u_post/u`` and its standard deviation ``alpha_err``."""
+    (m/s), ``alpha = -u_post/u`` and its standard deviation ``alpha_err``; ``cov``:
+    Monte-Carlo variance ``u`` and covariance ``u_u_post`` (m^2/s^2)."""
 
     frame: np.ndarray
     i: np.ndarray
@@ -78,6 +82,7 @@ class WallHits:
     u_post: np.ndarray
     alpha: np.ndarray
     alpha_err: np.ndarray
+    cov: dict
 
     def __len__(self):
         return len(self.frame)
@@ -237,13 +242,15 @@ def _draw(coef, inv, var, rng, n_mc):
 
 # --------------------------------------------------------------------------- events
 def find_events(tracks: Tracks, camera: Camera, *, gap=2, max_fit=20, slack_px=3.0,
-                n_mc=32, seed=0):  # fmt: skip
+                n_mc=32, smooth_walls=True, seed=0):  # fmt: skip
     """Detect and measure the binary collisions and wall hits of ``tracks``.
 
     ``gap``: the fits use frames ``<= k - gap`` and ``>= k + gap`` around the closest frame
     ``k``; ``max_fit``: at most this many frames per segment; ``slack_px``: contact-distance
     tolerance (pixels) on top of 1.5 frame steps; ``n_mc``: Monte-Carlo draws of the fitted
-    lines for the uncertainties (``seed``).  Returns ``(Collisions, WallHits, info)`` with
+    lines for the uncertainties (``seed``); ``smooth_walls``: keep only wall hits that leave
+    the velocity along the wall and the spin unchanged (binary hits of a smooth wall).
+    Returns ``(Collisions, WallHits, info)`` with
     ``info`` the pooled noise (``sigma_pos`` m, ``sigma_angle`` rad) and candidate counts.
     """
     sigma = 2 * camera.radius
@@ -283,7 +290,8 @@ def find_events(tracks: Tracks, camera: Camera, *, gap=2, max_fit=20, slack_px=3
     floor = (1e-6 * camera.pixel_size) ** 2
     rng = np.random.default_rng(seed)
     coll = _pair_events(pk, pi, pj, fits, var_frames, floor, camera, tracks, rng, n_mc, gap)
-    hits = _wall_events(wk, wp, ww, fits, var_frames, floor, camera, tracks, rng, n_mc, gap)
+    hits = _wall_events(wk, wp, ww, fits, var_frames, floor, camera, tracks, rng, n_mc, gap,
+                        smooth_walls)  # fmt: skip
     info = {"sigma_pos": float(np.sqrt(var_frames[:2].mean())),
             "sigma_angle": float(np.sqrt(var_frames[2])),
             "pair_candidates": len(pk), "wall_candidates": len(wk), "first_frame": int(f0),
@@ -345,10 +353,24 @@ def _pair_events(k, i, j, fits, var, floor, cam, tracks, rng, n_mc, gap):
     def sd(x):
         return np.nanstd(x[1:, g], axis=0)
 
+    sgn = np.sign(gt[0])
+    tt, dd = sgn * gt, sgn * (gt - gt2)  # |g_t| and (1 + beta)|g_t| of the fit, index 0
+    nn = -gn
+    cov = {"gn": _cov(gn, gn)[g], "gn_gn_post": _cov(gn, gn2)[g], "N": _cov(nn, nn)[g],
+           "T": _cov(tt, tt)[g], "N_D": _cov(nn, dd)[g], "T_D": _cov(tt, dd)[g]}  # fmt: skip
+
     return Collisions(frame=tracks.frame[k[s]], i=i[s], j=j[s], t_c=tracks.t[k[s]] + tc[0, g],
                       n=n[0, g], gn=gn[0, g], gt=gt[0, g], gn_post=gn2[0, g], gt_post=gt2[0, g],
                       r=r[0, g], beta=beta[0, g], cot_gamma=cot[0, g], r_err=sd(r),
-                      beta_err=sd(beta), cot_gamma_err=sd(cot))  # fmt: skip
+                      beta_err=sd(beta), cot_gamma_err=sd(cot), cov=cov)  # fmt: skip
+
+
+def _cov(a, b):
+    """Covariance over the Monte-Carlo draws (rows 1..) of ``a`` and ``b``."""
+    a, b = a[1:], b[1:]
+    if len(a) < 2:
+        return np.zeros(a.shape[1:])
+    return ((a - a.mean(0)) * (b - b.mean(0))).sum(0) / (len(a) - 1)
 
 
 def _contact_root(dp, dv, sigma, dt, *, first):
@@ -364,13 +386,13 @@ def _contact_root(dp, dv, sigma, dt, *, first):
     return t
 
 
-def _wall_events(k, p, wall, fits, var, floor, cam, tracks, rng, n_mc, gap):
+def _wall_events(k, p, wall, fits, var, floor, cam, tracks, rng, n_mc, gap, smooth):
     pre, post = fits["wall", 0]
     ok = _ok_both([pre, post], var, floor)
     sel = np.flatnonzero(ok)
     dt, a = cam.dt, cam.radius
     d_pre, d_post = (_draw(f[0][:, sel], f[1][sel], var, rng, n_mc) for f in (pre, post))
-    (x1, v1, _), (x2, v2, _) = (_kinematics(d, dt) for d in (d_pre, d_post))
+    (x1, v1, s1), (x2, v2, s2) = (_kinematics(d, dt) for d in (d_pre, d_post))
     w = wall[sel]
     normal = np.array([nrm for _, nrm in WALLS])[w]  # (m, 2)
     t0 = tracks.t[k[sel]]
@@ -404,10 +426,17 @@ def _wall_events(k, p, wall, fits, var, floor, cam, tracks, rng, n_mc, gap):
     dv = np.linalg.norm(v2 - v1, axis=-1)
     kink = dv[0] > 5 * dv[1:].std(0) + 1e-12
     good = kink & (u[0] < 0) & (u2[0] > 0) & (np.abs(tc[0]) <= (gap + 0.5) * dt)
+    if smooth:  # a smooth wall changes neither the parallel velocity nor the spin
+        tang = np.stack([-normal[:, 1], normal[:, 0]], -1)
+        dpar = np.abs(((v2 - v1) * tang).sum(-1))
+        dspin = a * np.abs(s2 - s1)
+        tol = 1e-9 * dv[0]
+        good &= (dpar[0] <= 5 * dpar[1:].std(0) + tol) & (dspin[0] <= 5 * dspin[1:].std(0) + tol)
     s = sel[good]
     return WallHits(frame=tracks.frame[k[s]], i=p[s], wall=wall[s], t_c=t0[good] + tc[0, good],
                     V=vw[0, good], u=u[0, good], u_post=u2[0, good], alpha=alpha[0, good],
-                    alpha_err=np.nanstd(alpha[1:, good], axis=0))  # fmt: skip
+                    alpha_err=np.nanstd(alpha[1:, good], axis=0),
+                    cov={"u": _cov(u, u)[good], "u_u_post": _cov(u, u2)[good]})  # fmt: skip
 
 
 def wall_name(index) -> str:
