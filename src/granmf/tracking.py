@@ -108,7 +108,8 @@ def estimate(table, camera: Camera, *, gap=2, max_fit=20, n_boot=1000, n_mc=32, 
     coll, hits, info = find_events(tracks, camera, gap=gap, max_fit=max_fit, n_mc=n_mc,
                                    smooth_walls=smooth_walls, seed=seed)  # fmt: skip
     fits = bootstrap_fits(coll, hits, q=camera.q, n_boot=n_boot, seed=seed)
-    cz = cold_zone(tracks, camera, info["event_frames"], sigma_pos=info["sigma_pos"],
+    contacts = (np.r_[coll.t_c, coll.t_c, hits.t_c], np.r_[coll.i, coll.j, hits.i])
+    cz = cold_zone(tracks, camera, info["event_frames"], contacts, sigma_pos=info["sigma_pos"],
                    sigma_angle=info["sigma_angle"], n_batches=n_batches)  # fmt: skip
     noise = {k: info[k] for k in ("sigma_pos", "sigma_angle", "pair_candidates",
                                   "wall_candidates")}  # fmt: skip

@@ -176,63 +176,90 @@ def bootstrap_fits(coll, hits, *, q=0.5, n_boot=1000, seed=0):
 
 
 # --------------------------------------------------------------------------- cold zone
-def _cold_samples(tracks: Tracks, camera: Camera, event_frames):
-    """Central-difference velocities of the cold zone: (batch time, vx, vy, w) per sample.
+def _cold_samples(tracks: Tracks, camera: Camera, event_frames, contacts=None):
+    """Cold-zone velocities per sample: (row, vx, vy, w, noise factor).
 
-    ``event_frames``: ``(frame index, disk)`` arrays of contacts; stencils ``k-1..k+1``
-    around them are left out."""
+    Central differences ``(x[k+1] - x[k-1]) / (2 dt)`` (noise variance ``sigma^2/(2 dt^2)``,
+    factor 1/2).  ``event_frames``: ``(frame index, disk)`` of every contact candidate, whose
+    stencils ``k-1..k+1`` are left out; ``contacts``: ``(t_c, disk)`` of the measured
+    contacts, where the two frames around ``t_c`` take the one-sided difference on their own
+    side of the contact instead (exact for straight flights; noise factor 2)."""
     dt = camera.dt
     x, y, th = tracks.x, tracks.y, tracks.angle
-    vx = (x[2:] - x[:-2]) / (2 * dt)
-    vy = (y[2:] - y[:-2]) / (2 * dt)
-    w = (th[2:] - th[:-2]) / (2 * dt)
+    n_f = len(tracks.t)
+
+    def diff(a, lo, hi):  # (a[k + hi] - a[k + lo]) / ((hi - lo) dt) for rows k = 1..n_f-2
+        return (a[1 + hi : n_f - 1 + hi] - a[1 + lo : n_f - 1 + lo]) / ((hi - lo) * dt)
+
+    vel = [diff(a, -1, 1) for a in (x, y, th)]
+    factor = np.full(x[1:-1].shape, 0.5)
     y_cell = y[1:-1] - camera.wall_position(tracks.t[1:-1])[:, None]
     hh, h = camera.cell.hot_layer, camera.cell.height
-    with np.errstate(invalid="ignore"):
-        ok = np.isfinite(vx) & np.isfinite(w) & (y_cell >= hh) & (y_cell <= h - hh)
     k, p = event_frames
+    if contacts is not None and len(contacts[0]):
+        tc, cp = contacts
+        kc = np.floor((tc - tracks.t[0]) / dt + 1e-9).astype(np.int64)  # t_k <= t_c < t_k+1
+        measured = set(zip(np.r_[kc, kc + 1].tolist(), np.r_[cp, cp].tolist(), strict=True))
+        keep = np.array([(a, b) not in measured for a, b in zip(k.tolist(), p.tolist(),
+                                                                  strict=True)], bool)  # fmt: skip
+        k, p = k[keep], p[keep]
+        for side, (lo, hi), rows in (("pre", (-1, 0), kc), ("post", (0, 1), kc + 1)):
+            del side
+            r = rows - 1  # sample row of frame index `rows`
+            m = (r >= 0) & (r < factor.shape[0])
+            r, q = r[m], cp[m]
+            for v, a in zip(vel, (x, y, th), strict=True):
+                v[r, q] = (a[r + 1 + hi, q] - a[r + 1 + lo, q]) / dt
+            factor[r, q] = 2.0
+    ok = np.isfinite(vel[0]) & np.isfinite(vel[1]) & np.isfinite(vel[2])
+    with np.errstate(invalid="ignore"):
+        ok &= (y_cell >= hh) & (y_cell <= h - hh)
     for off in (-1, 0, 1):
-        kk = k + off - 1  # central-difference row of frame k + off
+        kk = k + off - 1  # sample row of frame k + off
         m = (kk >= 0) & (kk < ok.shape[0])
         ok[kk[m], p[m]] = False
     rows = np.nonzero(ok)[0]
-    return rows, vx[ok], vy[ok], w[ok]
+    return rows, vel[0][ok], vel[1][ok], vel[2][ok], factor[ok]
 
 
-def cold_zone(tracks: Tracks, camera: Camera, event_frames, *, sigma_pos=0.0, sigma_angle=0.0,
-              n_batches=20):  # fmt: skip
+def cold_zone(tracks: Tracks, camera: Camera, event_frames, contacts=None, *, sigma_pos=0.0,
+              sigma_angle=0.0, n_batches=20):  # fmt: skip
     """Cold-zone ``T_x``, ``T_y``, ``T_rot`` (J), ``Ty_over_Tx`` and ``Ttr_over_Trot``
     (``T_tr = (T_x + T_y)/2``) as ``{name: {"value", "ci95", "stderr", "raw"}}``; ``raw``
-    without the noise correction ``sigma^2 / (2 dt^2)`` (``sigma_pos`` m, ``sigma_angle``
-    rad per frame).  Jackknife over ``n_batches`` contiguous time batches; the 95 % interval
-    uses Student's t with ``n_batches - 1`` degrees of freedom."""
+    without the noise correction (``sigma_pos`` m, ``sigma_angle`` rad per frame: the
+    difference quotients' noise variance, ``sigma^2 / (2 dt^2)`` central, ``2 sigma^2 / dt^2``
+    one-sided; see :func:`_cold_samples` for ``event_frames`` and ``contacts``).  Jackknife
+    over ``n_batches`` contiguous time batches; the 95 % interval uses Student's t with
+    ``n_batches - 1`` degrees of freedom."""
     from scipy.special import stdtrit
 
-    rows, vx, vy, w = _cold_samples(tracks, camera, event_frames)
+    rows, vx, vy, w, fac = _cold_samples(tracks, camera, event_frames, contacts)
     if len(rows) < 2 * n_batches:
         raise ParameterError("tracks", f"{len(rows)} cold-zone velocity samples",
                              f">= {2 * n_batches} samples in the cold zone")  # fmt: skip
     dt, m, inertia = camera.dt, camera.mass, camera.inertia
-    corr = np.array([m * sigma_pos**2, m * sigma_pos**2, inertia * sigma_angle**2]) / (2 * dt**2)
     batch = np.minimum((rows * n_batches) // (len(tracks.t) - 2), n_batches - 1)
     cnt = np.bincount(batch, minlength=n_batches).astype(float)
-    sums = np.stack([np.bincount(batch, m * vx**2, n_batches),
-                     np.bincount(batch, m * vy**2, n_batches),
-                     np.bincount(batch, inertia * w**2, n_batches)])  # fmt: skip
+    energies = (m * vx**2, m * vy**2, inertia * w**2)
+    noise = (m * sigma_pos**2, m * sigma_pos**2, inertia * sigma_angle**2)
+    sums = {"raw": np.stack([np.bincount(batch, e, n_batches) for e in energies])}
+    sums["value"] = sums["raw"] - np.stack([np.bincount(batch, fac * v / dt**2, n_batches)
+                                            for v in noise])  # fmt: skip
     keep = cnt > 0
-    cnt, sums = cnt[keep], sums[:, keep]
+    cnt = cnt[keep]
     nb = len(cnt)
 
-    def stats(s, c, sub):
+    def stats(s, c):
         """From summed energies ``s`` (3, ...) over ``c`` samples."""
-        tx, ty, tr = s / c - sub.reshape((3,) + (1,) * (s.ndim - 1))
+        tx, ty, tr = s / c
         return np.stack([tx, ty, tr, ty / tx, 0.5 * (tx + ty) / tr])
 
     out = {}
-    for label, sub in (("value", corr), ("raw", np.zeros(3))):
-        full = stats(sums.sum(1), cnt.sum(), sub)
+    for label in ("value", "raw"):
+        sm = sums[label][:, keep]
+        full = stats(sm.sum(1), cnt.sum())
         # leave-one-batch-out
-        jack = stats(sums.sum(1)[:, None] - sums, cnt.sum() - cnt, sub)
+        jack = stats(sm.sum(1)[:, None] - sm, cnt.sum() - cnt)
         se = np.sqrt((nb - 1) / nb * ((jack - jack.mean(1, keepdims=True)) ** 2).sum(1))
         out[label] = (full, se)
     tq = stdtrit(nb - 1, 0.975)
@@ -246,11 +273,12 @@ def cold_zone(tracks: Tracks, camera: Camera, event_frames, *, sigma_pos=0.0, si
     return res
 
 
-def velocity_distributions(tracks: Tracks, camera: Camera, event_frames, *, bins=41):
+def velocity_distributions(tracks: Tracks, camera: Camera, event_frames, contacts=None, *,
+                           bins=41):  # fmt: skip
     """Cold-zone distributions of ``v_x``, ``v_y`` (m/s) and ``w`` (rad/s) (Figs. 9-10):
     ``{name: (centres, pdf, pdf_err, maxwell)}`` with Poisson errors and the Gaussian of the
     measured variance (no noise correction)."""
-    _, vx, vy, w = _cold_samples(tracks, camera, event_frames)
+    _, vx, vy, w, _ = _cold_samples(tracks, camera, event_frames, contacts)
     out = {}
     for name, v in (("vx", vx), ("vy", vy), ("w", w)):
         lim = 4 * v.std()
