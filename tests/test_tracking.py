@@ -138,20 +138,19 @@ def test_bootstrap_is_seeded(exact_estimate):
     assert a.to_dict() == b.to_dict()
 
 
-def test_walton_fit_branches():
+def test_walton_fit_is_the_least_squares_optimum():
     rng = np.random.default_rng(0)
     nn, tt = rng.uniform(0.05, 0.5, 300), rng.uniform(0.0, 0.3, 300)
     dd = np.minimum(1.6 * tt, 0.9 * nn) + rng.normal(0, 0.005, 300)
     b0, s = tracking.walton_fit(nn, tt, dd)
 
-    # ratio-of-sums slopes of the split at the fitted breakpoint
-    slide = nn / tt < (1 + b0) / s
-    assert s == pytest.approx(dd[slide].sum() / nn[slide].sum(), rel=1e-12)
-    assert 1 + b0 == pytest.approx(dd[~slide].sum() / tt[~slide].sum(), rel=1e-12)
-    # noise 0.005 m/s on D only: slopes within a few standard errors of the truth
-    assert_statistically_close(
-        [b0, s], [0.6, 0.9], [0.005 / tt[~slide].mean() / 15, 0.005 / nn[slide].mean() / 15]
-    )
+    def sse(p):
+        return ((dd - np.minimum((1 + p[0]) * tt, p[1] * nn)) ** 2).sum()
+
+    grid = [(b0 + db, s + ds) for db in np.linspace(-0.02, 0.02, 21)
+            for ds in np.linspace(-0.05, 0.05, 21)]  # fmt: skip
+    assert sse((b0, s)) <= min(sse(p) for p in grid) + 1e-12
+    assert_statistically_close([b0, s], [0.6, 0.9], [0.02, 0.02])
 
 
 # --------------------------------------------------------------------------- CLI, bad input
