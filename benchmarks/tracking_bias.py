@@ -153,9 +153,12 @@ def table(store):
                 "mean); 30 s runs", "",
                 "| fps | noise (px) | n_coll | r | beta0 | mu | alpha | Ty/Tx | Ttr/Trot | "
                 "Ttr/Trot raw |", "|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
-        order = {"exact": -1.0}
-        for (fps, nz), items in sorted(rows.items(), key=lambda kv: (-kv[0][0],
-                                       order.get(kv[0][1], float(kv[0][1])))):  # fmt: skip
+
+        def key(kv):
+            (fps, nz), _ = kv
+            return (-fps, -1.0 if nz == "exact" else float(nz))
+
+        for (fps, nz), items in sorted(rows.items(), key=key):
             cells = []
             for k in (*NAMES, *RATIOS):
                 dev = np.array([v["est"][k]["value"] - v["truth"][k] for v in items])
