@@ -1,0 +1,36 @@
+"""Speed of granmf.tracking.estimate on 1e5 frames x 24 disks (the issue's target: < 10 s).
+
+    PYTHONPATH=src python benchmarks/tracking_speed.py
+
+Exact EDMD of the paper's cell (A = 3 mm, 15 Hz) for 1e5 frames at 900 fps, rendered by
+granmf.tracking.synthetic (720 px, 0.1 px noise), estimated three times; prints the wall
+time and the CPU time of this process (the latter is what a free core would take).
+"""
+
+from __future__ import annotations
+
+import time
+
+import granmf
+from granmf import tracking
+from granmf.edmd import run_cell
+
+
+def main():
+    cell = granmf.paper_cell(24)
+    res = run_cell(cell, 3e-3, 15.0, duration=100000 / 900, transient=3.0, seed=4, fps=900,
+                   record_frames=True)  # fmt: skip
+    df, cam = tracking.synthetic(res, cell=cell, noise_px=0.1, seed=1)
+    print(f"{df.frame.nunique()} frames x {df.particle.nunique()} disks ({len(df)} rows)")
+    for _ in range(3):
+        t0, c0 = time.perf_counter(), time.process_time()
+        est = tracking.estimate(df, cam)
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        print(
+            f"estimate: {wall:.2f} s wall, {cpu:.2f} s CPU, {est.n_collisions} collisions, "
+            f"{len(est.wall_hits)} wall hits"
+        )
+
+
+if __name__ == "__main__":
+    main()
