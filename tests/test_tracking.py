@@ -266,3 +266,9 @@ def test_edmd_tracks_recover_the_paper_parameters(edmd_run):
     for name in ("Ty_over_Tx", "Ttr_over_Trot"):
         e = est.cold_zone[name]
         assert_statistically_close(e["value"], truth[name], e["stderr"], n_sigma=4)
+
+
+def test_notebook_08():
+    from helpers import run_notebook
+
+    run_notebook("08_tracking.ipynb")
