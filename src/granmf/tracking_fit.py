@@ -179,45 +179,40 @@ def bootstrap_fits(coll, hits, *, q=0.5, n_boot=1000, seed=0):
 def _cold_samples(tracks: Tracks, camera: Camera, event_frames, contacts=None):
     """Cold-zone velocities per sample: (row, vx, vy, w, noise factor).
 
-    Central differences ``(x[k+1] - x[k-1]) / (2 dt)`` (noise variance ``sigma^2/(2 dt^2)``,
-    factor 1/2).  ``event_frames``: ``(frame index, disk)`` of every contact candidate, whose
-    stencils ``k-1..k+1`` are left out; ``contacts``: ``(t_c, disk)`` of the measured
-    contacts, where the two frames around ``t_c`` take the one-sided difference on their own
-    side of the contact instead (exact for straight flights; noise factor 2)."""
+    A frame-to-frame step is "dirty" when a contact may lie inside it: the step holding a
+    measured contact time (``contacts``: ``(t_c, disk)``), the two steps around a contact
+    candidate's closest frame (``event_frames``: ``(frame index, disk)``).  Each frame takes
+    the central difference ``(x[k+1] - x[k-1]) / (2 dt)`` when both its steps are clean
+    (noise variance ``sigma^2/(2 dt^2)``: factor 1/2), else the one-sided difference over its
+    clean step (exact for a straight flight; factor 2), else no sample."""
     dt = camera.dt
     x, y, th = tracks.x, tracks.y, tracks.angle
-    n_f = len(tracks.t)
-
-    def diff(a, lo, hi):  # (a[k + hi] - a[k + lo]) / ((hi - lo) dt) for rows k = 1..n_f-2
-        return (a[1 + hi : n_f - 1 + hi] - a[1 + lo : n_f - 1 + lo]) / ((hi - lo) * dt)
-
-    vel = [diff(a, -1, 1) for a in (x, y, th)]
-    factor = np.full(x[1:-1].shape, 0.5)
-    y_cell = y[1:-1] - camera.wall_position(tracks.t[1:-1])[:, None]
-    hh, h = camera.cell.hot_layer, camera.cell.height
+    n_f = x.shape[0]
+    dirty = np.zeros((n_f - 1, x.shape[1]), bool)
     k, p = event_frames
+    for off in (-1, 0):
+        j = k + off
+        m = (j >= 0) & (j < n_f - 1)
+        dirty[j[m], p[m]] = True
     if contacts is not None and len(contacts[0]):
         tc, cp = contacts
-        kc = np.floor((tc - tracks.t[0]) / dt + 1e-9).astype(np.int64)  # t_k <= t_c < t_k+1
-        measured = set(zip(np.r_[kc, kc + 1].tolist(), np.r_[cp, cp].tolist(), strict=True))
-        keep = np.array([(a, b) not in measured for a, b in zip(k.tolist(), p.tolist(),
-                                                                  strict=True)], bool)  # fmt: skip
-        k, p = k[keep], p[keep]
-        for side, (lo, hi), rows in (("pre", (-1, 0), kc), ("post", (0, 1), kc + 1)):
-            del side
-            r = rows - 1  # sample row of frame index `rows`
-            m = (r >= 0) & (r < factor.shape[0])
-            r, q = r[m], cp[m]
-            for v, a in zip(vel, (x, y, th), strict=True):
-                v[r, q] = (a[r + 1 + hi, q] - a[r + 1 + lo, q]) / dt
-            factor[r, q] = 2.0
-    ok = np.isfinite(vel[0]) & np.isfinite(vel[1]) & np.isfinite(vel[2])
+        j = np.floor((tc - tracks.t[0]) / dt).astype(np.int64)  # t_j <= t_c < t_j+1
+        m = (j >= 0) & (j < n_f - 1)
+        dirty[j[m], cp[m]] = True
+    back_ok, fwd_ok = ~dirty[:-1], ~dirty[1:]  # steps before and after frames 1..n_f-2
+    central = back_ok & fwd_ok
+    factor = np.where(central, 0.5, 2.0)
+    vel = []
+    for a in (x, y, th):
+        c = (a[2:] - a[:-2]) / (2 * dt)
+        bk = (a[1:-1] - a[:-2]) / dt
+        fw = (a[2:] - a[1:-1]) / dt
+        vel.append(np.where(central, c, np.where(back_ok, bk, fw)))
+    y_cell = y[1:-1] - camera.wall_position(tracks.t[1:-1])[:, None]
+    hh, h = camera.cell.hot_layer, camera.cell.height
+    ok = (back_ok | fwd_ok) & np.isfinite(vel[0]) & np.isfinite(vel[1]) & np.isfinite(vel[2])
     with np.errstate(invalid="ignore"):
         ok &= (y_cell >= hh) & (y_cell <= h - hh)
-    for off in (-1, 0, 1):
-        kk = k + off - 1  # sample row of frame k + off
-        m = (kk >= 0) & (kk < ok.shape[0])
-        ok[kk[m], p[m]] = False
     rows = np.nonzero(ok)[0]
     return rows, vel[0][ok], vel[1][ok], vel[2][ok], factor[ok]
 
