@@ -153,6 +153,26 @@ def test_walton_fit_is_the_least_squares_optimum():
     assert_statistically_close([b0, s], [0.6, 0.9], [0.02, 0.02])
 
 
+def test_velocity_distributions_match_the_temperatures(exact_estimate):
+    """Figs. 9-10: the cold-zone histograms are normalised densities whose second moments
+    are the measured temperatures (exact tracks: no noise correction involved)."""
+    est, df, cam = exact_estimate
+    tracks = tracking.read_tracks(df, cam)
+    coll, hits, info = tracking.find_events(tracks, cam)
+    contacts = (np.r_[coll.t_c, coll.t_c, hits.t_c], np.r_[coll.i, coll.j, hits.i])
+    dist = tracking.velocity_distributions(tracks, cam, info["event_frames"], contacts, bins=81)
+    for name, temp, scale in (("vx", "T_x", cam.mass), ("vy", "T_y", cam.mass),
+                              ("w", "T_rot", cam.inertia)):  # fmt: skip
+        c, pdf, err, gauss = dist[name]
+        width = c[1] - c[0]
+        assert (pdf * width).sum() == pytest.approx(1.0, abs=0.005)  # range: 6 standard deviations
+        assert (gauss * width).sum() == pytest.approx(1.0, abs=1e-3)
+        second = (c**2 * pdf * width).sum() * scale
+        # binning error of the second moment: width^2/12 per sample (< 0.2 %), plus the tails
+        assert second == pytest.approx(est.cold_zone[temp]["value"], rel=0.01)
+        assert np.all(err >= 0)
+
+
 # --------------------------------------------------------------------------- CLI, bad input
 @pytest.fixture(scope="module")
 def csv_path(exact_estimate, tmp_path_factory):

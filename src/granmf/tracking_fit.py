@@ -270,13 +270,14 @@ def cold_zone(tracks: Tracks, camera: Camera, event_frames, contacts=None, *, si
 
 def velocity_distributions(tracks: Tracks, camera: Camera, event_frames, contacts=None, *,
                            bins=41):  # fmt: skip
-    """Cold-zone distributions of ``v_x``, ``v_y`` (m/s) and ``w`` (rad/s) (Figs. 9-10):
+    """Cold-zone distributions of ``v_x``, ``v_y`` (m/s) and ``w`` (rad/s) (Figs. 9-10) over
+    six standard deviations:
     ``{name: (centres, pdf, pdf_err, maxwell)}`` with Poisson errors and the Gaussian of the
     measured variance (no noise correction)."""
     _, vx, vy, w, _ = _cold_samples(tracks, camera, event_frames, contacts)
     out = {}
     for name, v in (("vx", vx), ("vy", vy), ("w", w)):
-        lim = 4 * v.std()
+        lim = 6 * v.std()
         counts, edges = np.histogram(v, bins=bins, range=(-lim, lim))
         width = edges[1] - edges[0]
         c = 0.5 * (edges[1:] + edges[:-1])
