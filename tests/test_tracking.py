@@ -292,3 +292,16 @@ def test_notebook_08():
     from helpers import run_notebook
 
     run_notebook("08_tracking.ipynb")
+
+
+def test_lab_frame_cold_zone_matches_edmd_exact_time_averages(edmd_run):
+    """Cross-check with granmf.edmd's own exact time-weighted lab-frame cold zone (an
+    independent computation from the event loop): exact tracks at 900 fps agree to within the
+    900-fps frame-difference bias of docs/tracking.md (T_x, T_y about -1.5 %, T_rot -0.2 %)."""
+    cell, res = edmd_run
+    df, cam = tracking.synthetic(res, cell=cell, quantise=False)
+    est = tracking.estimate(df, cam, n_boot=50, cold_frame="lab")
+    for name, rel in (("T_x", 0.03), ("T_y", 0.03), ("T_rot", 0.01)):
+        assert est.cold_zone[name]["value"] == pytest.approx(res.exact[name], rel=rel), name
+    with pytest.raises(granmf.ParameterError, match="frame"):
+        tracking.estimate(df, cam, n_boot=50, cold_frame="moving")

@@ -86,7 +86,7 @@ class TrackingEstimate:
 
 
 def estimate(table, camera: Camera, *, gap=2, max_fit=20, n_boot=1000, n_mc=32, n_batches=20,
-             smooth_walls=True, seed=0) -> TrackingEstimate:  # fmt: skip
+             smooth_walls=True, cold_frame="cell", seed=0) -> TrackingEstimate:  # fmt: skip
     """Estimate ``r``, ``beta0``, ``mu``, ``alpha`` and the cold-zone temperatures from a
     trajectory table (DataFrame or CSV path; see :mod:`granmf.tracking_table`).
 
@@ -94,8 +94,10 @@ def estimate(table, camera: Camera, *, gap=2, max_fit=20, n_boot=1000, n_mc=32, 
     ``gap`` frames away from the closest frame of a contact; ``n_boot``: bootstrap
     resamples; ``n_mc``: Monte-Carlo draws of each line fit; ``n_batches``: time batches of
     the temperature errors; ``smooth_walls``: use only wall hits that keep the velocity along
-    the wall and the spin (``False`` for rough walls); ``seed``: the random seed of the
-    bootstrap and Monte Carlo.
+    the wall and the spin (``False`` for rough walls); ``cold_frame``: the cold zone in the
+    ``"cell"`` frame (moving with the walls, as :mod:`granmf.dsmc.cell`) or the ``"lab"``
+    frame (from the walls' mean positions, as ``granmf.edmd``'s ``exact``); ``seed``: the
+    random seed of the bootstrap and Monte Carlo.
     Raises :class:`~granmf.ParameterError` on bad input or when no collision is found.
     """
     from .params import ParameterError
@@ -104,13 +106,16 @@ def estimate(table, camera: Camera, *, gap=2, max_fit=20, n_boot=1000, n_mc=32, 
                             ("n_mc", n_mc, 2), ("n_batches", n_batches, 2)):  # fmt: skip
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < lo:
             raise ParameterError(name, value, f"integers >= {lo}")
+    if cold_frame not in ("cell", "lab"):
+        raise ParameterError("cold_frame", cold_frame, "{cell, lab}")
     tracks = read_tracks(table, camera)
     coll, hits, info = find_events(tracks, camera, gap=gap, max_fit=max_fit, n_mc=n_mc,
                                    smooth_walls=smooth_walls, seed=seed)  # fmt: skip
     fits = bootstrap_fits(coll, hits, q=camera.q, n_boot=n_boot, seed=seed)
     contacts = (np.r_[coll.t_c, coll.t_c, hits.t_c], np.r_[coll.i, coll.j, hits.i])
     cz = cold_zone(tracks, camera, info["event_frames"], contacts, sigma_pos=info["sigma_pos"],
-                   sigma_angle=info["sigma_angle"], n_batches=n_batches)  # fmt: skip
+                   sigma_angle=info["sigma_angle"], n_batches=n_batches,
+                   frame=cold_frame)  # fmt: skip
     noise = {k: info[k] for k in ("sigma_pos", "sigma_angle", "pair_candidates",
                                   "wall_candidates")}  # fmt: skip
     return TrackingEstimate(cold_zone=cz, collisions=coll, wall_hits=hits, noise=noise,

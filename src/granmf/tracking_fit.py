@@ -176,7 +176,7 @@ def bootstrap_fits(coll, hits, *, q=0.5, n_boot=1000, seed=0):
 
 
 # --------------------------------------------------------------------------- cold zone
-def _cold_samples(tracks: Tracks, camera: Camera, event_frames, contacts=None):
+def _cold_samples(tracks: Tracks, camera: Camera, event_frames, contacts=None, frame="cell"):
     """Cold-zone velocities per sample: (row, vx, vy, w, noise factor).
 
     A frame-to-frame step is "dirty" when a contact may lie inside it: the step holding a
@@ -184,7 +184,9 @@ def _cold_samples(tracks: Tracks, camera: Camera, event_frames, contacts=None):
     candidate's closest frame (``event_frames``: ``(frame index, disk)``).  Each frame takes
     the central difference ``(x[k+1] - x[k-1]) / (2 dt)`` when both its steps are clean
     (noise variance ``sigma^2/(2 dt^2)``: factor 1/2), else the one-sided difference over its
-    clean step (exact for a straight flight; factor 2), else no sample."""
+    clean step (exact for a straight flight; factor 2), else no sample.  ``frame``: the cold
+    zone ``H_H <= y <= d_v - H_H`` in the ``"cell"`` frame (``y - y_wall(t)``, as
+    :mod:`granmf.dsmc.cell`) or the ``"lab"`` frame (from the walls' mean positions)."""
     dt = camera.dt
     x, y, th = tracks.x, tracks.y, tracks.angle
     n_f = x.shape[0]
@@ -208,7 +210,7 @@ def _cold_samples(tracks: Tracks, camera: Camera, event_frames, contacts=None):
         bk = (a[1:-1] - a[:-2]) / dt
         fw = (a[2:] - a[1:-1]) / dt
         vel.append(np.where(central, c, np.where(back_ok, bk, fw)))
-    y_cell = y[1:-1] - camera.wall_position(tracks.t[1:-1])[:, None]
+    y_cell = y[1:-1] - _zone_shift(camera, tracks.t[1:-1], frame)[:, None]
     hh, h = camera.cell.hot_layer, camera.cell.height
     ok = (back_ok | fwd_ok) & np.isfinite(vel[0]) & np.isfinite(vel[1]) & np.isfinite(vel[2])
     with np.errstate(invalid="ignore"):
@@ -217,18 +219,28 @@ def _cold_samples(tracks: Tracks, camera: Camera, event_frames, contacts=None):
     return rows, vel[0][ok], vel[1][ok], vel[2][ok], factor[ok]
 
 
+def _zone_shift(camera: Camera, t, frame):
+    """Displacement (m) of the cold zone at times ``t``: the wall's in the cell frame, 0 in
+    the lab frame."""
+    if frame == "cell":
+        return camera.wall_position(t)
+    if frame == "lab":
+        return np.zeros_like(np.asarray(t, float))
+    raise ParameterError("frame", frame, "{cell, lab}")
+
+
 def cold_zone(tracks: Tracks, camera: Camera, event_frames, contacts=None, *, sigma_pos=0.0,
-              sigma_angle=0.0, n_batches=20):  # fmt: skip
+              sigma_angle=0.0, n_batches=20, frame="cell"):  # fmt: skip
     """Cold-zone ``T_x``, ``T_y``, ``T_rot`` (J), ``Ty_over_Tx`` and ``Ttr_over_Trot``
     (``T_tr = (T_x + T_y)/2``) as ``{name: {"value", "ci95", "stderr", "raw"}}``; ``raw``
     without the noise correction (``sigma_pos`` m, ``sigma_angle`` rad per frame: the
     difference quotients' noise variance, ``sigma^2 / (2 dt^2)`` central, ``2 sigma^2 / dt^2``
     one-sided; see :func:`_cold_samples` for ``event_frames`` and ``contacts``).  Jackknife
     over ``n_batches`` contiguous time batches; the 95 % interval uses Student's t with
-    ``n_batches - 1`` degrees of freedom."""
+    ``n_batches - 1`` degrees of freedom.  ``frame``: ``"cell"`` or ``"lab"`` cold zone."""
     from scipy.special import stdtrit
 
-    rows, vx, vy, w, fac = _cold_samples(tracks, camera, event_frames, contacts)
+    rows, vx, vy, w, fac = _cold_samples(tracks, camera, event_frames, contacts, frame)
     if len(rows) < 2 * n_batches:
         raise ParameterError("tracks", f"{len(rows)} cold-zone velocity samples",
                              f">= {2 * n_batches} samples in the cold zone")  # fmt: skip
@@ -269,12 +281,12 @@ def cold_zone(tracks: Tracks, camera: Camera, event_frames, contacts=None, *, si
 
 
 def velocity_distributions(tracks: Tracks, camera: Camera, event_frames, contacts=None, *,
-                           bins=41):  # fmt: skip
+                           bins=41, frame="cell"):  # fmt: skip
     """Cold-zone distributions of ``v_x``, ``v_y`` (m/s) and ``w`` (rad/s) (Figs. 9-10) over
     six standard deviations:
     ``{name: (centres, pdf, pdf_err, maxwell)}`` with Poisson errors and the Gaussian of the
     measured variance (no noise correction)."""
-    _, vx, vy, w, _ = _cold_samples(tracks, camera, event_frames, contacts)
+    _, vx, vy, w, _ = _cold_samples(tracks, camera, event_frames, contacts, frame)
     out = {}
     for name, v in (("vx", vx), ("vy", vy), ("w", w)):
         lim = 6 * v.std()

@@ -136,16 +136,19 @@ def synthetic(source, *, cell: Cell, fps=None, pixel_size=None, noise_px=0.0, an
     return df, camera
 
 
-def true_cold_zone(source, camera: Camera, *, fps=None):
+def true_cold_zone(source, camera: Camera, *, fps=None, frame="cell"):
     """Exact cold-zone ``T_x``, ``T_y``, ``T_rot`` (J), ``Ty_over_Tx``, ``Ttr_over_Trot`` of
     exact trajectories with velocities (``vx``, ``vy``, ``w`` arrays like ``x``), sampled at
     the frames :func:`synthetic` keeps for ``fps``; the cold zone is
-    ``H_H <= y - y_wall(t) <= d_v - H_H`` with the camera's wall motion."""
+    ``H_H <= y - y_wall(t) <= d_v - H_H`` with the camera's wall motion (``frame="cell"``)
+    or ``H_H <= y <= d_v - H_H`` (``frame="lab"``)."""
+    if frame not in ("cell", "lab"):
+        raise ParameterError("frame", frame, "{cell, lab}")
     src, t, _x, y, _ = _frames(source)
     stride, _ = _stride(t, fps)
     vx, vy, w = (np.asarray(getattr(src, k), float)[::stride] for k in ("vx", "vy", "w"))
     t, y = t[::stride], y[::stride]
-    y_cell = y - camera.wall_position(t - t[0])[:, None]
+    y_cell = y - (camera.wall_position(t - t[0])[:, None] if frame == "cell" else 0.0)
     hh, hgt = camera.cell.hot_layer, camera.cell.height
     m = (y_cell >= hh) & (y_cell <= hgt - hh)
     tx, ty = camera.mass * (vx[m] ** 2).mean(), camera.mass * (vy[m] ** 2).mean()

@@ -19,6 +19,8 @@ def add_parser(p):
     p.add_argument("--radius", type=float, help="disk radius (m; default the paper's 3 mm)")
     p.add_argument("--mass", type=float, help="disk mass (kg; default the paper's 4.6e-4)")
     p.add_argument("--hot-layer", type=float, help="H_H (m) bounding the cold zone (9 mm)")
+    p.add_argument("--cold-frame", choices=("cell", "lab"), default="cell",
+                   help="cold zone moving with the walls (cell) or fixed in the lab")  # fmt: skip
     p.add_argument("--gap", type=int, default=2, help="fits start GAP frames from a contact")
     p.add_argument("--max-fit", type=int, default=20, help="frames per fitted segment")
     p.add_argument("--n-boot", type=int, default=1000, help="bootstrap resamples")
@@ -37,7 +39,7 @@ def run(args) -> int:
                     radius=args.radius, mass=args.mass, amplitude=args.amplitude,
                     frequency=args.frequency, phase=args.phase)  # fmt: skip
     est = estimate(args.tracks, camera, gap=args.gap, max_fit=args.max_fit, n_boot=args.n_boot,
-                   seed=args.seed)  # fmt: skip
+                   cold_frame=args.cold_frame, seed=args.seed)  # fmt: skip
     data = est.to_dict()
     if args.plot:
         plot_beta_gamma(est, args.plot)
