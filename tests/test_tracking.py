@@ -200,6 +200,11 @@ def test_cli_json_and_plot(csv_path, exact_estimate, capsys, tmp_path):
     assert plot.stat().st_size > 1000
     assert main(_cli(csv_path, cam)) == 0
     assert "beta0" in capsys.readouterr().out
+    bad = _cli(csv_path, cam, "--format", "json")
+    bad[bad.index("--fps") + 1] = "0"
+    assert main(bad) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and "fps=0.0" in err and len(err.strip().splitlines()) == 1
 
 
 def _bad_tables(df):
