@@ -247,14 +247,16 @@ def find_events(tracks: Tracks, camera: Camera, *, gap=2, max_fit=20, slack_px=3
 
     ``gap``: the fits use frames ``<= k - gap`` and ``>= k + gap`` around the closest frame
     ``k``; ``max_fit``: at most this many frames per segment; ``slack_px``: contact-distance
-    tolerance (pixels) on top of 1.5 frame steps; ``n_mc``: Monte-Carlo draws of the fitted
-    lines for the uncertainties (``seed``); ``smooth_walls``: keep only wall hits that leave
-    the velocity along the wall and the spin unchanged (binary hits of a smooth wall).
-    Returns ``(Collisions, WallHits, info)`` with
+    tolerance (pixels, a pixel counted at most ``0.03 a``) on top of 1.5 frame steps;
+    ``n_mc``: Monte-Carlo draws of the fitted lines for the uncertainties (``seed``);
+    ``smooth_walls``: keep only wall hits that leave the velocity along the wall and the spin
+    unchanged (binary hits of a smooth wall).  Returns ``(Collisions, WallHits, info)`` with
     ``info`` the pooled noise (``sigma_pos`` m, ``sigma_angle`` rad) and candidate counts.
     """
     sigma = 2 * camera.radius
-    slack = slack_px * camera.pixel_size
+    # pixel-based tolerances, capped for tables in physical units (pixel_size = 1 m)
+    px = min(camera.pixel_size, 0.03 * camera.radius)
+    slack = slack_px * px
     pk, pi, pj = _pair_candidates(tracks, sigma, slack, 2 * gap)
     wk, wp, ww, wd = [], [], [], []
     reach = 1.5 * (_max_step(tracks) + camera.amplitude * 2 * np.pi * camera.frequency
@@ -287,7 +289,7 @@ def find_events(tracks: Tracks, camera: Camera, *, gap=2, max_fit=20, slack_px=3
     all_rss = np.concatenate([f[2] for v in fits.values() for f in v], axis=1)
     all_n = np.concatenate([f[3] for v in fits.values() for f in v])
     var_frames = _pooled_variance(all_rss, all_n)  # per frame-unit fits (values in m, rad)
-    floor = (1e-6 * camera.pixel_size) ** 2
+    floor = (1e-6 * px) ** 2
     rng = np.random.default_rng(seed)
     coll = _pair_events(pk, pi, pj, fits, var_frames, floor, camera, tracks, rng, n_mc, gap)
     hits = _wall_events(wk, wp, ww, fits, var_frames, floor, camera, tracks, rng, n_mc, gap,
