@@ -247,7 +247,7 @@ def find_events(tracks: Tracks, camera: Camera, *, gap=2, max_fit=20, slack_px=3
 
     ``gap``: the fits use frames ``<= k - gap`` and ``>= k + gap`` around the closest frame
     ``k``; ``max_fit``: at most this many frames per segment; ``slack_px``: contact-distance
-    tolerance (pixels, a pixel counted at most ``0.03 a``) on top of 1.5 frame steps;
+    tolerance (pixels, a pixel counted at most ``0.05 a``) on top of 1.5 frame steps;
     ``n_mc``: Monte-Carlo draws of the fitted lines for the uncertainties (``seed``);
     ``smooth_walls``: keep only wall hits that leave the velocity along the wall and the spin
     unchanged (binary hits of a smooth wall).  Returns ``(Collisions, WallHits, info)`` with
@@ -255,7 +255,7 @@ def find_events(tracks: Tracks, camera: Camera, *, gap=2, max_fit=20, slack_px=3
     """
     sigma = 2 * camera.radius
     # pixel-based tolerances, capped for tables in physical units (pixel_size = 1 m)
-    px = min(camera.pixel_size, 0.03 * camera.radius)
+    px = min(camera.pixel_size, 0.05 * camera.radius)
     slack = slack_px * px
     pk, pi, pj = _pair_candidates(tracks, sigma, slack, 2 * gap)
     wk, wp, ww, wd = [], [], [], []
