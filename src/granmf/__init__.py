@@ -68,6 +68,8 @@ _LAZY = {
     "steady_state": "meanfield",
     "sweep": "meanfield",
     "AnisotropicParams": "anisotropic",
+    "TrackingEstimate": "tracking",
+    "estimate_tracks": "tracking",
 }
 
 __all__ = [
