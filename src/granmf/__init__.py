@@ -20,7 +20,7 @@ from .collision import (
     normal_tangential,
     tangential_restitution,
 )
-from .params import CLOSE_PACKING, PAPER_MATERIAL, Material, ParameterError
+from .params import CLOSE_PACKING, PAPER_MATERIAL, CheckpointError, Material, ParameterError
 
 __version__ = "0.1.0"
 
@@ -71,6 +71,7 @@ __all__ = [
     "CLOSE_PACKING",
     "PAPER_MATERIAL",
     "RULES",
+    "CheckpointError",
     "Material",
     "ParameterError",
     "collide",

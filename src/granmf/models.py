@@ -38,7 +38,7 @@ import numpy as np
 
 from . import _coefficients as _cf
 from .collision import _xp
-from .params import ParameterError, check_dim, check_packing, check_range
+from .params import ParameterError, check_dim, check_material, check_packing, check_range
 
 __all__ = [
     "MODELS",
@@ -117,12 +117,16 @@ def _split(xp, e, beta0, mu, q, scale):
     closed-form sliding piece; ``mu = inf`` means no sliding (``c0 = 0``).  Double ``where``
     keeps the gradients finite on every branch.
     """
-    finite = xp.isfinite(mu)
-    kp = xp.where(finite, mu, 1.0) * (1.0 + e) * (1.0 + 1.0 / q) * scale
+    # a finite mu so large that kp overflows is the no-sliding limit to float precision
+    kp = xp.where(xp.isfinite(mu), mu, 1.0) * (1.0 + e) * (1.0 + 1.0 / q) * scale
+    finite = xp.isfinite(mu) & xp.isfinite(kp)
+    kp = xp.where(finite, kp, 1.0)
     b1 = 1.0 + beta0
     r2 = kp * kp + b1 * b1
     r_ok = r2 > 0
-    r = xp.sqrt(xp.where(r_ok, r2, 1.0))
+    # r = |(kp, b1)| without overflow of kp^2 (mu > 1e150): the same bits where r2 is finite
+    big = kp * xp.sqrt(1.0 + (b1 / kp) ** 2)
+    r = xp.where(xp.isfinite(r2), xp.sqrt(xp.where(r_ok, r2, 1.0)), big)
     s0 = xp.where(finite, xp.where(r_ok, kp / r, 0.0), 1.0)
     c0 = xp.where(finite, xp.where(r_ok, b1 / r, 1.0), 0.0)
     psi0 = xp.arctan2(s0, c0)
@@ -199,10 +203,7 @@ def coefficient_kernel(model: str, dim: int = 2):
 
 
 def _check_material(e, beta0, mu, q):
-    check_range("e", e, 0.0, 1.0)
-    check_range("beta0", beta0, -1.0, 1.0)
-    check_range("mu", mu, 0.0, math.inf, allow_inf=True)
-    check_range("q", q, 0.0, 1.0, lo_open=True)
+    check_material(e, beta0, mu, q)
 
 
 def coefficients(model, *, e, beta0, mu, q=0.5, dim=2, rot_ratio=None) -> Coefficients:

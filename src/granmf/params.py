@@ -2,9 +2,11 @@
 
 Every public function validates its physical inputs with the helpers below and raises
 :class:`ParameterError` (a :class:`ValueError` subclass) that names the parameter, its value
-and the allowed range.  Validation is skipped for traced JAX values (inside ``jit``/``vmap``
-nothing concrete is known), so the pure kernels stay transformable; the user-facing entry
-points validate before tracing.
+and the allowed range.  Numbers, numpy arrays and concrete JAX arrays are checked alike;
+booleans and strings are refused.  Validation is skipped only for traced JAX values (inside
+``jit``/``vmap`` nothing concrete is known), so the pure kernels stay transformable; the
+user-facing entry points validate before tracing.  :class:`CheckpointError` reports a
+checkpoint or result file that cannot be used.
 
 Conventions (see ``docs/conventions.md``):
 
@@ -23,11 +25,15 @@ from dataclasses import dataclass
 
 __all__ = [
     "CLOSE_PACKING",
+    "CheckpointError",
     "Material",
     "ParameterError",
     "check_dim",
     "check_finite",
+    "check_material",
     "check_range",
+    "check_scalar",
+    "format_value",
 ]
 
 #: Area (2D, hexagonal) and volume (3D, fcc) fractions of close packing.
@@ -44,28 +50,77 @@ class ParameterError(ValueError):
         self.name = name
         self.value = value
         self.allowed = allowed
-        super().__init__(f"{name}={value!r} is outside the allowed range {allowed}")
+        super().__init__(f"{name}={format_value(value)} is outside the allowed range {allowed}")
+
+
+class CheckpointError(ParameterError):
+    """A checkpoint or result file cannot be used (damaged, of another format or version, or
+    of another run).  One line naming the file, the problem and what to do; attributes
+    ``path``, ``problem`` and ``remedy`` (``name`` is ``"checkpoint"``)."""
+
+    def __init__(self, path, problem: str, remedy: str = "delete it to start afresh"):
+        self.path, self.problem, self.remedy = str(path), problem, remedy
+        self.name, self.value, self.allowed = "checkpoint", self.path, remedy
+        ValueError.__init__(self, f"{self.path}: {problem}; {remedy}")
+
+
+def format_value(value) -> str:
+    """``value`` as a user reads it: numbers as ``repr(float)``, 0-d numpy/JAX arrays as their
+    number, small arrays as a list (no ``array(...)`` text), strings quoted."""
+    if isinstance(value, (str, bytes, bool)) or value is None:
+        return repr(value)
+    if isinstance(value, numbers.Number):
+        return repr(value.item() if hasattr(value, "item") else value)
+    if hasattr(value, "shape") and hasattr(value, "dtype") and _is_concrete(value):
+        import numpy as np
+
+        arr = np.asarray(value)
+        if arr.ndim == 0:
+            return repr(arr.item())
+        if arr.size <= 6:
+            return repr(arr.tolist())
+        return f"<array of shape {arr.shape}>"
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
 
 
 def _is_concrete(value) -> bool:
-    """True for Python/numpy numbers and arrays, False for JAX tracers."""
-    return not type(value).__module__.startswith("jax")
+    """False for JAX tracers (values inside ``jit``/``vmap``), True for everything else,
+    concrete JAX arrays included."""
+    if not type(value).__module__.startswith("jax"):
+        return True
+    import sys
+
+    core = getattr(sys.modules.get("jax"), "core", None)
+    return core is None or not isinstance(value, core.Tracer)
 
 
 def _values(value):
-    """Flatten a number or array-like into a list of Python floats."""
+    """Flatten a number or array-like into a list of Python floats; ``TypeError`` for
+    booleans, strings and other non-numbers."""
+    if isinstance(value, (bool, str, bytes)):
+        raise TypeError(value)
     if isinstance(value, numbers.Number):
+        if hasattr(value, "dtype") and value.dtype.kind == "b":
+            raise TypeError(value)
         return [value]
     import numpy as np
 
-    return [float(v) for v in np.asarray(value, dtype=float).ravel()]
+    arr = np.asarray(value)
+    if arr.dtype.kind not in "iuf":
+        raise TypeError(value)
+    return [float(v) for v in arr.astype(float).ravel()]
 
 
 def check_finite(name: str, value):
     """Raise :class:`ParameterError` if ``value`` (number or array) contains NaN or inf."""
     if not _is_concrete(value):
         return value
-    for v in _values(value):
+    try:
+        vals = _values(value)
+    except (TypeError, ValueError):
+        raise ParameterError(name, value, "of finite real numbers") from None
+    for v in vals:
         if isinstance(v, complex) or not math.isfinite(v):
             raise ParameterError(name, value, "of finite real numbers")
     return value
@@ -80,12 +135,14 @@ def check_range(
     lo_open: bool = False,
     hi_open: bool = False,
     allow_inf: bool = False,
+    scalar: bool = False,
 ):
     """Check ``lo <= value <= hi`` (open ends with ``lo_open``/``hi_open``) and finiteness.
 
     NaN is always refused, and so are infinite values unless ``allow_inf`` (for ``mu = inf``,
-    the no-sliding limit).  Works elementwise on arrays; returns ``value`` unchanged.  Traced
-    JAX values pass.
+    the no-sliding limit), booleans and strings.  Works elementwise on arrays (numpy or
+    concrete JAX); ``scalar=True`` refuses anything but a single number (a 0-d array counts).
+    Returns ``value`` unchanged.  Traced JAX values pass.
     """
     if not _is_concrete(value):
         return value
@@ -97,7 +154,10 @@ def check_range(
     try:
         vals = _values(value)
     except (TypeError, ValueError):
-        raise ParameterError(name, value, allowed) from None
+        raise ParameterError(name, value, f"{allowed} (a real number)") from None
+    single = isinstance(value, numbers.Number) or getattr(value, "ndim", None) == 0
+    if scalar and not single:
+        raise ParameterError(name, value, f"{allowed} (a single number, not an array)")
     for v in vals:
         if isinstance(v, complex) or math.isnan(v):
             raise ParameterError(name, value, allowed)
@@ -114,6 +174,19 @@ def _fmt(x: float) -> str:
     if x == -math.inf:
         return "-inf"
     return f"{x:g}"
+
+
+def check_scalar(name: str, value, lo: float = -math.inf, hi: float = math.inf, **kw):
+    """:func:`check_range` of a single number (``scalar=True``)."""
+    return check_range(name, value, lo, hi, scalar=True, **kw)
+
+
+def check_material(e, beta0, mu, q) -> None:
+    """Validate the four material numbers of :class:`Material` (single numbers each)."""
+    check_scalar("e", e, 0.0, 1.0)
+    check_scalar("beta0", beta0, -1.0, 1.0)
+    check_scalar("mu", mu, 0.0, math.inf, allow_inf=True)
+    check_scalar("q", q, 0.0, 1.0, lo_open=True)
 
 
 def check_dim(dim) -> int:
@@ -152,10 +225,7 @@ class Material:
     q: float = 0.5
 
     def __post_init__(self):
-        check_range("e", self.e, 0.0, 1.0)
-        check_range("beta0", self.beta0, -1.0, 1.0)
-        check_range("mu", self.mu, 0.0, math.inf, allow_inf=True)
-        check_range("q", self.q, 0.0, 1.0, lo_open=True)
+        check_material(self.e, self.beta0, self.mu, self.q)
 
 
 #: The paper's measured brass disks: r = 0.64, beta0 = 0.7, mu = 0.14, uniform disks.

@@ -5,8 +5,9 @@ Each subcommand lives in its own module ``granmf.cli._<name>`` exposing
 is imported only when its command is run, so ``granmf table2`` never imports JAX.
 
 Bad input (a :class:`granmf.ParameterError`, or any other ``ValueError``, such as a result
-that is not finite and so cannot be written as JSON) prints one line on stderr and exits with
-status 2, without a traceback.
+that is not finite and so cannot be written as JSON), a file that cannot be written or read
+and running out of memory print one line on stderr and exit with status 2, without a
+traceback.  Ctrl-C stops at the next safe point and exits with status 130.
 """
 
 from __future__ import annotations
@@ -26,6 +27,10 @@ COMMANDS = {
 }
 
 
+#: the first docstring line, without its reStructuredText markup
+_DESCRIPTION = __doc__.splitlines()[0].replace("``", "")
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse that reports usage errors in one line with exit status 2."""
 
@@ -34,7 +39,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="granmf", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="granmf", description=_DESCRIPTION)
     from .. import __version__
 
     parser.add_argument("--version", action="version", version=f"granmf {__version__}")
@@ -49,25 +54,59 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     # Build only the parser of the requested command: other commands' modules stay unimported.
-    parser = _Parser(prog="granmf", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="granmf", description=_DESCRIPTION)
     if argv and argv[0] in COMMANDS:
         sub = parser.add_subparsers(dest="command", parser_class=_Parser)
         module, help_ = COMMANDS[argv[0]]
         mod = importlib.import_module(f".{module}", __name__)
         mod.add_parser(sub.add_parser(argv[0], help=help_, description=help_))
         args = parser.parse_args(argv)
-        try:
-            status = int(mod.run(args) or 0)
-            sys.stdout.flush()  # a closed pipe surfaces here, inside the handlers below
-            return status
-        except ValueError as exc:  # ParameterError, or a value no computation can take
-            print(f"granmf {argv[0]}: error: {exc}", file=sys.stderr)
-            return 2
-        except KeyboardInterrupt:
-            print(f"granmf {argv[0]}: interrupted", file=sys.stderr)
-            return 130
-        except BrokenPipeError:  # e.g. `granmf table2 | head -1`: quiet, like other tools
-            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-            return 141
+        return _run(argv[0], mod, args)
     build_parser().parse_args(argv)  # prints help/version or a usage error
     return 2
+
+
+def _run(name: str, mod, args) -> int:
+    """Run one command: its errors become one line on stderr and an exit status."""
+    from .._interrupts import deferred_interrupts, interrupt_requested
+
+    def fail(message: str) -> int:
+        print(f"granmf {name}: error: {message}", file=sys.stderr)
+        return 2
+
+    try:
+        # Ctrl-C is acted on between chunks, never inside a JAX compilation (docs/faults.md)
+        with deferred_interrupts(reraise=False):
+            status = int(mod.run(args) or 0)
+            sys.stdout.flush()  # a closed pipe or a full disk surfaces here, handled below
+            if interrupt_requested() and status == 0:
+                print(f"granmf {name}: interrupted", file=sys.stderr)
+                status = 130
+        return status
+    except ValueError as exc:  # ParameterError, or a value no computation can take
+        return fail(str(exc))
+    except KeyboardInterrupt:
+        print(f"granmf {name}: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:  # e.g. `granmf table2 | head -1`: quiet, like other tools
+        _discard_stdout()
+        return 141
+    except OSError as exc:  # a file that cannot be written or read, a full disk
+        if exc.filename is None:  # standard output: nothing more can be written there
+            _discard_stdout()
+            return fail(f"cannot write the output: {exc.strerror or exc}")
+        return fail(f"{exc.filename}: {exc.strerror or exc}")
+    except MemoryError:
+        return fail("out of memory: ask for fewer particles, steps or points")
+    except RuntimeError as exc:  # XLA reports an allocation failure as a RuntimeError
+        if "RESOURCE_EXHAUSTED" not in str(exc) and "out of memory" not in str(exc).lower():
+            raise
+        return fail("out of memory: ask for fewer particles, steps or points")
+
+
+def _discard_stdout() -> None:
+    """Point standard output at /dev/null so that the interpreter's last flush is quiet."""
+    try:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    except (OSError, ValueError):  # not a real file (captured by a test harness)
+        pass

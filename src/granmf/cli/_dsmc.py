@@ -10,13 +10,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import sys
 
-from .._atomic import atomic_path
+from .._atomic import atomic_path, remove_stale_temporaries
 from ..collision import RULES
 from ..params import PAPER_MATERIAL, Material, ParameterError
+from ._output import check_memory, check_output, check_seed, emit
 
 EPILOG = """\
 defaults: the paper's brass disks (r = 0.64, beta0 = 0.7, mu = 0.14, q = 1/2, radius 3 mm,
@@ -104,40 +104,45 @@ def _mean_field(args, cooling: bool) -> dict:
     return out
 
 
-def run(args) -> int:
-    material = Material(e=args.e, beta0=args.beta0, mu=args.mu, q=args.q)
-    H = 0.0 if args.cooling else (1e-4 if args.drive is None else args.drive)
-    from ..dsmc.homogeneous import HomogeneousGas, run_homogeneous
+#: memory estimates of a run: bytes per particle per state column in the compiled step
+#: (measured: ~280 B per 2D particle of 3 columns at N = 1e6), and per step and replica
+#: of the kept series (8 float64, held about three times)
+_BYTES_PER_COLUMN = 130
+_BYTES_PER_STEP = 200
 
-    gas = HomogeneousGas(
-        material, rule=args.rule, phi=args.phi, radius=args.radius, mass=args.mass,
-        drive=H, dim=args.dim,
-    )  # fmt: skip
+
+def _check(args, checkpoint) -> None:
+    """Every argument checked before any work starts."""
     if args.n < 2:
-        raise ParameterError("n", args.n, "[2, inf) particles")
+        raise ParameterError("--n", args.n, "[2, inf) particles")
     if args.batches < 2:
         raise ParameterError("--batches", args.batches, "integers >= 2")
     if args.steps < 2 * args.batches:
         raise ParameterError("--steps", args.steps, f">= 2 x --batches = {2 * args.batches}")
+    if args.chunk < 1:
+        raise ParameterError("--chunk", args.chunk, "integers >= 1")
     if not 0.0 <= args.discard < 1.0:
         raise ParameterError("--discard", args.discard, "[0, 1)")
-    checkpoint = args.checkpoint or (args.out + ".ckpt.npz" if args.out else None)
-    result = run_homogeneous(
-        gas, args.n, args.steps, key=args.seed, chunk=min(args.chunk, args.steps),
-        T_tr=args.T0, T_rot=args.T0, checkpoint=checkpoint,
-    )  # fmt: skip
-    if result.steps < 2 * args.batches:
-        print(f"granmf dsmc: interrupted after {result.steps} steps", file=sys.stderr)
-        return 130
+    if args.steps - int(args.discard * args.steps) < args.batches:
+        top = 1.0 - args.batches / args.steps
+        raise ParameterError(
+            "--discard", args.discard, f"[0, {top:.4g}]: at least --batches steps must remain"
+        )
+    check_seed(args.seed)
+    columns = args.dim + (1 if args.dim == 2 else 3)
+    check_memory("--n", args.n, _BYTES_PER_COLUMN * columns * args.n, f"{args.n} particles")
+    check_memory("--steps", args.steps, _BYTES_PER_STEP * args.steps, f"{args.steps} steps")
+    if args.out is not None:
+        check_output("--out", args.out)
+    if checkpoint is not None:
+        check_output("--checkpoint", checkpoint)
+
+
+def _summary(result, args, H) -> dict:
+    """:meth:`DSMCResult.summary` and the rest the text and the .npz report."""
     s = result.steady(discard=args.discard, batches=args.batches)
-    summary = {
-        "ratio": s["ratio"][0],
-        "ratio_err": s["ratio"][1],
-        "T_tr": s["T_tr"][0] if H > 0 else float(result.T_tr[-1].mean()),
-        "T_rot": s["T_rot"][0] if H > 0 else float(result.T_rot[-1].mean()),
-        "collisions": int(result.collisions.sum()),
-        "collision_rate": s["collision_rate"][0],
-        "a2": s["a2"][0],
+    return {
+        **result.summary(discard=args.discard, batches=args.batches),
         "a2_err": s["a2"][1],
         "nu_enskog": s["nu_enskog"][0],
         "acceptance": result.acceptance(),
@@ -145,18 +150,48 @@ def run(args) -> int:
         "H": H,
         "interrupted": result.interrupted,
     }
+
+
+#: the keys of the JSON output
+_JSON_KEYS = ("ratio", "ratio_err", "T_tr", "T_rot", "collisions", "collision_rate", "a2")
+
+
+def run(args) -> int:
+    material = Material(e=args.e, beta0=args.beta0, mu=args.mu, q=args.q)
+    H = 0.0 if args.cooling else (1e-4 if args.drive is None else args.drive)
+    checkpoint = args.checkpoint or (args.out + ".ckpt.npz" if args.out else None)
+    _check(args, checkpoint)
+    from ..dsmc.homogeneous import HomogeneousGas, run_homogeneous
+
+    gas = HomogeneousGas(
+        material, rule=args.rule, phi=args.phi, radius=args.radius, mass=args.mass,
+        drive=H, dim=args.dim,
+    )  # fmt: skip
+    if args.out:
+        remove_stale_temporaries(args.out)
+    result = run_homogeneous(
+        gas, args.n, args.steps, key=args.seed, chunk=min(args.chunk, args.steps),
+        T_tr=args.T0, T_rot=args.T0, checkpoint=checkpoint,
+    )  # fmt: skip
+    if result.steps < 2 * args.batches or (
+        result.steps - int(args.discard * result.steps) < args.batches
+    ):
+        where = f"; checkpoint {checkpoint}: rerun the same command to resume" if checkpoint else ""
+        print(f"granmf dsmc: interrupted after {result.steps} steps{where}", file=sys.stderr)
+        return 130
+    summary = _summary(result, args, H)
     if args.out:
         _write_npz(args.out, result, summary)
         if not result.interrupted and checkpoint and os.path.exists(checkpoint):
             os.remove(checkpoint)
-    if args.format == "json":
-        keys = ("ratio", "ratio_err", "T_tr", "T_rot", "collisions", "collision_rate", "a2")
-        json.dump({k: summary[k] for k in keys}, sys.stdout)
-        sys.stdout.write("\n")
-    else:
-        print(_text(summary, args, _mean_field(args, cooling=H == 0)))
+    data = {k: summary[k] for k in _JSON_KEYS}
+    if result.interrupted:
+        data.update(interrupted=True, steps_done=result.steps, steps=args.steps)
+    models = {} if args.format == "json" else _mean_field(args, cooling=H == 0)
+    emit(args.format, data=data, text=lambda: _text(summary, args, models), indent=None,
+         finite=True)  # fmt: skip
     if result.interrupted:
         where = f"; checkpoint {checkpoint}: rerun the same command to resume" if checkpoint else ""
         print(f"granmf dsmc: interrupted after {result.steps} steps{where}", file=sys.stderr)
         return 130
-    return 0 if math.isfinite(summary["ratio"]) else 1
+    return 0

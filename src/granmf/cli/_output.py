@@ -8,9 +8,18 @@ import math
 import sys
 
 
-def emit(fmt: str, *, data, text, header=(), rows=(), indent: int = 2) -> None:
+def emit(fmt: str, *, data, text, header=(), rows=(), indent: int | None = 2,
+         finite: bool = False) -> None:  # fmt: skip
     """Print ``data`` as JSON, ``header`` + ``rows`` as CSV, or ``text()`` (a callable that
-    returns the human-readable table) for ``fmt`` = ``"json"``, ``"csv"`` or ``"text"``."""
+    returns the human-readable table) for ``fmt`` = ``"json"``, ``"csv"`` or ``"text"``.
+
+    ``finite``: a result whose ``data`` holds a NaN or an infinity is refused (``ValueError``,
+    exit status 2) in every format; otherwise JSON writes them as strings.
+    """
+    if finite:
+        bad = _non_finite(data)
+        if bad is not None:
+            raise ValueError(f"the result is not finite ({bad}); nothing was written")
     if fmt == "json":
         json.dump(_strict(data), sys.stdout, indent=indent, allow_nan=False)
         sys.stdout.write("\n")
@@ -20,6 +29,22 @@ def emit(fmt: str, *, data, text, header=(), rows=(), indent: int = 2) -> None:
         writer.writerows(rows)
     else:
         sys.stdout.write(text() + "\n")
+
+
+def _non_finite(value, where=""):
+    """The path (``key.key``) of the first NaN or infinity in ``value``, or ``None``."""
+    if isinstance(value, dict):
+        items = value.items()
+    elif isinstance(value, (list, tuple)):
+        items = enumerate(value)
+    else:
+        ok = not isinstance(value, float) or math.isfinite(value)
+        return None if ok else f"{where}={value}"
+    for k, v in items:
+        bad = _non_finite(v, f"{where}.{k}" if where else str(k))
+        if bad is not None:
+            return bad
+    return None
 
 
 def _strict(value):
@@ -33,3 +58,63 @@ def _strict(value):
     if isinstance(value, float) and not math.isfinite(value):
         return str(value)
     return value
+
+
+#: the figure formats of ``--plot`` (matplotlib's raster and vector backends)
+PLOT_FORMATS = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".eps", ".ps", ".tif", ".tiff", ".webp")
+
+
+def check_output(option: str, path, *, suffixes=None, prefix: bool = False) -> None:
+    """Refuse an output path before any work starts: a directory, a folder that does not
+    exist or cannot be written, or a suffix not in ``suffixes`` (``prefix``: ``path`` is the
+    start of file names, e.g. ``--plot-profiles``)."""
+    import os
+
+    from ..params import ParameterError
+
+    path = os.fspath(path)
+    if not prefix and (os.path.isdir(path) or path.endswith(os.sep) or not os.path.basename(path)):
+        raise ParameterError(option, path, "a file name (this is a directory)")
+    if suffixes is not None and os.path.splitext(path)[1].lower() not in suffixes:
+        raise ParameterError(option, path, "a file ending in " + ", ".join(suffixes))
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise ParameterError(option, path, f"a path in an existing folder ({folder} is not one)")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise ParameterError(option, path, f"a path in a writable folder ({folder} is not)")
+
+
+def check_count(option: str, value: int, lo: int, hi: int, why: str = "") -> int:
+    """Refuse an integer option outside ``[lo, hi]`` (``why``: the reason for ``hi``)."""
+    from ..params import ParameterError
+
+    if not lo <= value <= hi:
+        raise ParameterError(option, value, f"[{lo}, {hi:.3g}]" + (f" ({why})" if why else ""))
+    return value
+
+
+def check_seed(value: int) -> int:
+    """A ``jax.random`` seed: an integer in ``[0, 2^63)``."""
+    return check_count("--seed", value, 0, 2**63 - 1, "a 64-bit seed")
+
+
+def physical_memory() -> float:
+    """Bytes of physical memory of this machine (``inf`` if unknown)."""
+    import os
+
+    try:
+        return float(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
+    except (ValueError, OSError, AttributeError):
+        return math.inf
+
+
+def check_memory(option: str, value, needed: float, what: str) -> None:
+    """Refuse a run whose estimated memory ``needed`` (bytes) exceeds this machine's."""
+    from ..params import ParameterError
+
+    have = physical_memory()
+    if needed > 0.8 * have:
+        raise ParameterError(
+            option, value, f"a smaller run: {what} need about {needed / 1e9:.3g} GB, this "
+            f"machine has {have / 1e9:.3g} GB"
+        )  # fmt: skip

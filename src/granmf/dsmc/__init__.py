@@ -9,6 +9,12 @@
 
 from __future__ import annotations
 
-from ._checkpoint import ChunkedRun, load_checkpoint, run_chunked, save_checkpoint
+from ._checkpoint import (
+    CheckpointError,
+    ChunkedRun,
+    load_checkpoint,
+    run_chunked,
+    save_checkpoint,
+)
 
-__all__ = ["ChunkedRun", "load_checkpoint", "run_chunked", "save_checkpoint"]
+__all__ = ["CheckpointError", "ChunkedRun", "load_checkpoint", "run_chunked", "save_checkpoint"]

@@ -17,10 +17,15 @@ function ``step_chunk(state, i) -> (state, output)``.  :func:`run_chunked` calls
   numbers to an uninterrupted one.  ``meta`` must match the saved one (else
   :class:`~granmf.ParameterError`), so a checkpoint is never silently reused for other
   parameters.  Asking for more chunks than a finished checkpoint holds extends the run;
-* on ``KeyboardInterrupt`` (Ctrl-C) stops after the last completed chunk, saves the
-  checkpoint and returns a :class:`ChunkedRun` with ``interrupted=True`` (nothing computed is
-  lost; rerunning the same command resumes).  The interrupt is deferred while a checkpoint is
-  being written.
+* on Ctrl-C (SIGINT) stops after the current chunk, saves the checkpoint and returns a
+  :class:`ChunkedRun` with ``interrupted=True`` (nothing computed is lost; rerunning the
+  same command resumes).  SIGINT is only recorded while a chunk runs (it never interrupts a
+  JAX compilation, see :func:`granmf._interrupts.deferred_interrupts`) or a checkpoint is
+  written;
+* reads a checkpoint only after checking it (:func:`load_checkpoint`): a truncated, empty or
+  corrupted file, one of another format or granmf version, a wrong checksum or a state of
+  another shape raises a one-line :class:`~granmf.CheckpointError` naming the file;
+* removes, at start, the hidden temporaries of the checkpoint left by a killed writer.
 
 Example (a jitted ``lax.scan`` per chunk)::
 
@@ -43,23 +48,26 @@ for pytree flattening).
 
 from __future__ import annotations
 
-import contextlib
+import hashlib
 import json
 import os
-import signal
-import threading
+import zipfile
+import zlib
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from .._atomic import atomic_path
+from .._atomic import atomic_path, remove_stale_temporaries
+from .._interrupts import deferred_interrupts, interrupt_requested
 from .._progress import progress_bar
-from ..params import ParameterError
+from ..params import CheckpointError, ParameterError
 
-__all__ = ["ChunkedRun", "load_checkpoint", "run_chunked", "save_checkpoint"]
+__all__ = ["CheckpointError", "ChunkedRun", "load_checkpoint", "run_chunked", "save_checkpoint"]
 
-_FORMAT = "granmf-checkpoint-1"
+#: Format 2 added the checksum and the granmf version to format 1's header.
+_FORMAT = "granmf-checkpoint-2"
+_ZIP_MAGIC = (b"PK\x03\x04", b"PK\x05\x06")
 
 
 @dataclass(frozen=True)
@@ -104,20 +112,20 @@ def _flatten(tree):
     return leaves, treedef
 
 
-@contextlib.contextmanager
-def _deferred_interrupt():
-    """Hold back SIGINT while the body runs (main thread only); re-raise it afterwards."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    caught = []
-    previous = signal.signal(signal.SIGINT, lambda *a: caught.append(a))
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
-    if caught:
-        raise KeyboardInterrupt
+def _version() -> str:
+    from .. import __version__
+
+    return __version__
+
+
+def _checksum(arrays: dict) -> str:
+    """SHA-256 of the arrays' names, dtypes, shapes and bytes (in name order)."""
+    h = hashlib.sha256()
+    for name in sorted(arrays):
+        a = np.ascontiguousarray(arrays[name])
+        h.update(f"{name}|{a.dtype.str}|{a.shape}|".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
 
 
 def save_checkpoint(path, state, outputs, completed: int, meta=None) -> str:
@@ -131,9 +139,10 @@ def save_checkpoint(path, state, outputs, completed: int, meta=None) -> str:
     if isinstance(outputs, list):
         outputs = _stack(outputs)
     arrays.update({f"out_{name}": np.asarray(x) for name, x in (outputs or {}).items()})
-    header = {"format": _FORMAT, "completed": int(completed), "meta": meta}
+    header = {"format": _FORMAT, "granmf": _version(), "completed": int(completed),
+              "meta": meta, "sha256": _checksum(arrays)}  # fmt: skip
     arrays["header"] = np.array(json.dumps(header, sort_keys=True))
-    with _deferred_interrupt(), atomic_path(path, prefix=".ckpt-", suffix=".npz") as tmp:
+    with deferred_interrupts(), atomic_path(path, suffix=".npz") as tmp:
         with open(tmp, "wb") as f:
             np.savez(f, **arrays)
             f.flush()
@@ -141,35 +150,76 @@ def save_checkpoint(path, state, outputs, completed: int, meta=None) -> str:
     return path
 
 
+def _read_arrays(path) -> dict:
+    """All arrays of the ``.npz`` at ``path``, read and CRC-checked, or :class:`CheckpointError`."""
+    try:
+        with open(path, "rb") as f:
+            magic = f.read(4)
+            if not magic:
+                raise CheckpointError(path, "is empty (its writer was killed)")
+            if magic not in _ZIP_MAGIC:
+                raise CheckpointError(path, "is not a granmf checkpoint (not an .npz archive)")
+            f.seek(0)
+            with np.load(f, allow_pickle=False) as data:
+                return {name: data[name] for name in data.files}
+    except CheckpointError:
+        raise
+    except OSError as exc:  # e.g. permission denied, a directory
+        raise CheckpointError(
+            path, f"cannot be read ({exc.strerror or exc})", "check the path"
+        ) from None
+    except (zipfile.BadZipFile, zlib.error, EOFError, ValueError, KeyError) as exc:
+        reason = (str(exc).splitlines() or [type(exc).__name__])[0][:80]
+        raise CheckpointError(path, f"is damaged or truncated ({reason})") from None
+
+
+def _read_header(arrays: dict, path) -> dict:
+    try:
+        header = json.loads(str(arrays.pop("header")))
+    except (KeyError, ValueError):
+        raise CheckpointError(path, "is not a granmf checkpoint (no header)") from None
+    fmt = header.get("format") if isinstance(header, dict) else None
+    if not isinstance(fmt, str) or not fmt.startswith("granmf-checkpoint-"):
+        raise CheckpointError(path, "is not a granmf checkpoint (no header)")
+    if fmt != _FORMAT or header.get("granmf") != _version():
+        raise CheckpointError(
+            path,
+            f"was written by granmf {header.get('granmf', 'older than 0.2')} ({fmt}); this "
+            f"is granmf {_version()} ({_FORMAT})",
+            "delete it to start afresh, or resume with the granmf that wrote it",
+        )
+    if header.get("sha256") != _checksum(arrays):
+        raise CheckpointError(path, "is damaged (its checksum does not match its data)")
+    return header
+
+
 def load_checkpoint(path, state_template):
-    """Read a checkpoint written by :func:`save_checkpoint`.
+    """Read and check a checkpoint written by :func:`save_checkpoint`.
 
     ``state_template`` gives the pytree structure of the state; leaf counts, shapes and
     dtypes are checked against it.  Returns ``(state, outputs, completed, meta)`` with
-    ``outputs`` a dict of stacked arrays (leading axis: chunk).
+    ``outputs`` a dict of stacked arrays (leading axis: chunk).  A file that is empty,
+    truncated, corrupted (CRC-32 or checksum), not a checkpoint, of another format or granmf
+    version, or of a state of another shape raises :class:`~granmf.CheckpointError`.
     """
     path = os.fspath(path)
-    try:
-        data = np.load(path, allow_pickle=False)
-        header = json.loads(str(data["header"]))
-    except (OSError, ValueError, KeyError) as exc:
-        raise ParameterError("checkpoint", path, f"a granmf checkpoint file ({exc})") from None
-    if header.get("format") != _FORMAT:
-        raise ParameterError("checkpoint", path, f"a {_FORMAT} file")
-    state = _restore(data, state_template, path)
-    outputs = {k[4:]: data[k] for k in data.files if k.startswith("out_")}
+    arrays = _read_arrays(path)
+    header = _read_header(arrays, path)
+    state = _restore(arrays, state_template, path)
+    outputs = {k[4:]: v for k, v in arrays.items() if k.startswith("out_")}
     return state, outputs, header["completed"], header.get("meta")
 
 
 def _restore(data, template, path):
     prefix = "state"
     leaves, treedef = _flatten(template)
-    names = sorted((k for k in data.files if k.startswith(prefix + "_")), key=_index)
+    names = sorted((k for k in data if k.startswith(prefix + "_")), key=_index)
     if len(names) != len(leaves):
-        raise ParameterError(
-            "checkpoint",
+        raise CheckpointError(
             path,
-            f"a checkpoint with {len(leaves)} {prefix} arrays (has {len(names)})",
+            f"holds {len(names)} state arrays where this run has {len(leaves)} (a checkpoint "
+            "of another kind of run)",
+            "choose another checkpoint file or delete it",
         )
     jax = _tree()
     restored = []
@@ -177,11 +227,11 @@ def _restore(data, template, path):
         arr = data[name]
         want = _to_numpy(ref)
         if arr.shape != want.shape or arr.dtype != want.dtype:
-            raise ParameterError(
-                "checkpoint",
+            raise CheckpointError(
                 path,
-                f"{prefix} array {name} of shape {want.shape} and dtype {want.dtype} "
-                f"(has {arr.shape}, {arr.dtype})",
+                f"holds a state array of shape {arr.shape} ({arr.dtype}) where this run has "
+                f"{want.shape} ({want.dtype}): a checkpoint of another run",
+                "use the parameters it was written with, or delete it",
             )
         if _is_key(ref):
             arr = jax.random.wrap_key_data(arr, impl=jax.random.key_impl(ref))
@@ -249,41 +299,53 @@ def run_chunked(
     checkpoint = None if checkpoint is None else os.fspath(checkpoint)
     outputs: list = []
     start = 0
-    resume = checkpoint is not None and os.path.exists(checkpoint)
-    if resume:
+    if checkpoint is not None:
+        remove_stale_temporaries(checkpoint)
+    if checkpoint is not None and os.path.exists(checkpoint):
         state, saved, start, saved_meta = load_checkpoint(checkpoint, state)
         outputs = [{name: x[k] for name, x in saved.items()} for k in range(start)]
         if saved_meta != meta:
-            raise ParameterError(
-                "checkpoint",
+            raise CheckpointError(
                 checkpoint,
-                f"a checkpoint of the same run (saved meta {saved_meta}, requested {meta})",
+                f"is a checkpoint of another run (it differs in {_differences(saved_meta, meta)})",
+                "rerun with the parameters it was written with, or delete it",
             )
         if start > n_chunks:
-            raise ParameterError("n_chunks", n_chunks, f"[{start}, inf) (checkpoint has {start})")
+            unit = (meta or {}).get("steps_per_chunk") if isinstance(meta, dict) else None
+            have, want = (start, n_chunks) if unit is None else (start * unit, n_chunks * unit)
+            what = "chunks" if unit is None else "steps"
+            raise CheckpointError(
+                checkpoint,
+                f"already holds {have} {what}, more than the {want} asked for",
+                f"ask for at least {have} {what}, or delete it",
+            )
     interrupted = False
     done_since_save = 0
-    with progress_bar(n_chunks, desc=desc, initial=start, enabled=progress, unit="chunk") as bar:
+    with (
+        progress_bar(n_chunks, desc=desc, initial=start, enabled=progress, unit="chunk") as bar,
+        deferred_interrupts(reraise=False),
+    ):
         i = start
         try:
-            while i < n_chunks:
+            while i < n_chunks and not interrupt_requested():
+                # SIGINT is only recorded here: it must not land inside a JAX compilation
                 new_state, out = step_chunk(state, i)
                 out = {} if out is None else {name: np.asarray(x) for name, x in out.items()}
-                with _deferred_interrupt():  # commit state and output together
-                    state = new_state
-                    outputs.append(out)
-                    i += 1
-                    done_since_save += 1
+                state = new_state
+                outputs.append(out)
+                i += 1
+                done_since_save += 1
                 bar.update(1)
                 if postfix is not None:
                     bar.set_postfix(postfix(out), refresh=False)
                 if checkpoint is not None and done_since_save >= checkpoint_every:
                     save_checkpoint(checkpoint, state, outputs, i, meta)
                     done_since_save = 0
-        except KeyboardInterrupt:
-            interrupted = True
-    if checkpoint is not None and done_since_save > 0:
-        save_checkpoint(checkpoint, state, outputs, i, meta)
+        except KeyboardInterrupt:  # outside the main thread, where SIGINT cannot be held
+            pass
+        interrupted = i < n_chunks
+        if checkpoint is not None and done_since_save > 0:
+            save_checkpoint(checkpoint, state, outputs, i, meta)
     state = _tree().tree_util.tree_map(lambda x: x if _is_key(x) else np.asarray(x), state)
     return ChunkedRun(
         state=state,
@@ -293,3 +355,11 @@ def run_chunked(
         resumed_from=start,
         checkpoint=checkpoint,
     )
+
+
+def _differences(saved, requested) -> str:
+    """The names of the top-level entries in which two ``meta`` dicts differ."""
+    if not (isinstance(saved, dict) and isinstance(requested, dict)):
+        return "its description"
+    keys = sorted(k for k in saved.keys() | requested.keys() if saved.get(k) != requested.get(k))
+    return ", ".join(keys[:6]) + (", ..." if len(keys) > 6 else "")
