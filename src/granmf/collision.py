@@ -34,7 +34,7 @@ import math
 
 import numpy as np
 
-from .params import ParameterError, check_range
+from .params import ParameterError, check_range, is_concrete
 
 __all__ = [
     "RULES",
@@ -126,6 +126,12 @@ def collide(v1, v2, w1, w2, n, *, e, beta0, mu=math.inf, q=0.5, radius, rule="wa
     """
     if rule not in RULES:
         raise ParameterError("rule", rule, "{" + ", ".join(RULES) + "}")
+    check_material(e, beta0, mu, q)
+    check_range("radius", radius, 0.0, math.inf, lo_open=True, hi_open=True)
+    v1, v2, w1, w2, n = (
+        a if _xp(a) is not np else np.asarray(a, float) for a in (v1, v2, w1, w2, n)
+    )
+    _check_normals(n)
     xp = _xp(v1, v2, w1, w2, n, e, beta0, mu, q, radius)
     dim = n.shape[-1]
 
@@ -142,6 +148,18 @@ def collide(v1, v2, w1, w2, n, *, e, beta0, mu=math.inf, q=0.5, radius, rule="wa
     if dim == 2:
         return xp.stack(v1n, axis=-1), xp.stack(v2n, axis=-1), w1n[0], w2n[0]
     return tuple(xp.stack(c, axis=-1) for c in (v1n, v2n, w1n, w2n))
+
+
+def _check_normals(n) -> None:
+    """Refuse concrete normals that are not unit vectors of 2 or 3 components (traced
+    normals, inside ``jit``, pass)."""
+    if not is_concrete(n):
+        return
+    if np.ndim(n) < 1 or np.shape(n)[-1] not in (2, 3):
+        raise ParameterError("n", n, "unit vectors of 2 (disks) or 3 (spheres) components")
+    norm = np.linalg.norm(np.asarray(n, float), axis=-1)
+    if not np.all(np.abs(norm - 1.0) <= 1e-6):
+        raise ParameterError("n", n, "unit vectors (r1 - r2)/|r1 - r2|, |n| = 1 to 1e-6")
 
 
 def _cross_c(a, b):

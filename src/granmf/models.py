@@ -125,8 +125,10 @@ def _split(xp, e, beta0, mu, q, scale):
     r2 = kp * kp + b1 * b1
     r_ok = r2 > 0
     # r = |(kp, b1)| without overflow of kp^2 (mu > 1e150): the same bits where r2 is finite
-    big = kp * xp.sqrt(1.0 + (b1 / kp) ** 2)
-    r = xp.where(xp.isfinite(r2), xp.sqrt(xp.where(r_ok, r2, 1.0)), big)
+    k_big = xp.where(xp.isfinite(r2), 1.0, kp)
+    r = xp.where(
+        xp.isfinite(r2), xp.sqrt(xp.where(r_ok, r2, 1.0)), k_big * xp.sqrt(1.0 + (b1 / k_big) ** 2)
+    )
     s0 = xp.where(finite, xp.where(r_ok, kp / r, 0.0), 1.0)
     c0 = xp.where(finite, xp.where(r_ok, b1 / r, 1.0), 0.0)
     psi0 = xp.arctan2(s0, c0)

@@ -34,6 +34,7 @@ __all__ = [
     "check_range",
     "check_scalar",
     "format_value",
+    "is_concrete",
 ]
 
 #: Area (2D, hexagonal) and volume (3D, fcc) fractions of close packing.
@@ -71,7 +72,7 @@ def format_value(value) -> str:
         return repr(value)
     if isinstance(value, numbers.Number):
         return repr(value.item() if hasattr(value, "item") else value)
-    if hasattr(value, "shape") and hasattr(value, "dtype") and _is_concrete(value):
+    if hasattr(value, "shape") and hasattr(value, "dtype") and is_concrete(value):
         import numpy as np
 
         arr = np.asarray(value)
@@ -84,7 +85,7 @@ def format_value(value) -> str:
     return text if len(text) <= 80 else text[:77] + "..."
 
 
-def _is_concrete(value) -> bool:
+def is_concrete(value) -> bool:
     """False for JAX tracers (values inside ``jit``/``vmap``), True for everything else,
     concrete JAX arrays included."""
     if not type(value).__module__.startswith("jax"):
@@ -114,7 +115,7 @@ def _values(value):
 
 def check_finite(name: str, value):
     """Raise :class:`ParameterError` if ``value`` (number or array) contains NaN or inf."""
-    if not _is_concrete(value):
+    if not is_concrete(value):
         return value
     try:
         vals = _values(value)
@@ -144,7 +145,7 @@ def check_range(
     concrete JAX); ``scalar=True`` refuses anything but a single number (a 0-d array counts).
     Returns ``value`` unchanged.  Traced JAX values pass.
     """
-    if not _is_concrete(value):
+    if not is_concrete(value):
         return value
     left = "[" if allow_inf and lo == -math.inf and not lo_open else "("
     left = left if lo == -math.inf else ("(" if lo_open else "[")

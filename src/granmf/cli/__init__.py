@@ -96,6 +96,8 @@ def _run(name: str, mod, args) -> int:
             _discard_stdout()
             return fail(f"cannot write the output: {exc.strerror or exc}")
         return fail(f"{exc.filename}: {exc.strerror or exc}")
+    except ArithmeticError as exc:  # an overflow or a division by zero the checks missed
+        return fail(f"these inputs overflow float64 ({exc})")
     except MemoryError:
         return fail("out of memory: ask for fewer particles, steps or points")
     except RuntimeError as exc:  # XLA reports an allocation failure as a RuntimeError

@@ -11,7 +11,14 @@ import math
 
 from ..experiment import Cell
 from ..params import PAPER_MATERIAL, Material, ParameterError, check_range
-from ._output import emit
+from ._output import PLOT_FORMATS, check_count, check_output, emit
+
+#: most output times (rows of the table); the solver's own step count is bounded too
+MAX_POINTS = 10**6
+#: smallest --rtol: 100 times float64's resolution (a tighter tolerance cannot be met)
+MIN_RTOL = 1e-14
+#: the solver's step budget (granmf.solve_temperatures' default)
+MAX_SOLVER_STEPS = 100_000
 
 #: Default drive (J/s): with the paper's disks the steady T_tr ~ 1.6e-5 J, i.e. an rms
 #: speed ~0.26 m/s, the order of the experiments' (Table 1: A omega = 0.2-0.56 m/s).
@@ -76,20 +83,37 @@ def compute(args) -> dict:
         check_range("--T0 T_tr", T0[0], 0.0, math.inf, lo_open=True)
         check_range("--T0 T_rot", T0[1], 0.0, math.inf)
     if args.t1 is None:
-        T_ref = T0[0] if args.cooling else (drive / G) ** (2.0 / 3.0)
-        t1 = (1e4 if args.cooling else 200.0) / (G * math.sqrt(T_ref))
+        try:
+            T_ref = T0[0] if args.cooling else (drive / G) ** (2.0 / 3.0)
+            t1 = (1e4 if args.cooling else 200.0) / (G * math.sqrt(T_ref))
+        except (ZeroDivisionError, OverflowError):
+            t1 = math.nan
+        if not 0.0 < t1 < math.inf:
+            raise ParameterError(
+                "--mass", args.mass, "values for which the collision time (the default --t1) "
+                "is a finite float64 number (check --mass, --radius, --drive, --T0)"
+            )  # fmt: skip
     else:
         t1 = args.t1
-    sol = solve_temperatures(
-        args.model,
-        params,
-        T0,
-        t1=t1,
-        drive=drive,
-        saveat=args.points,
-        rtol=args.rtol,
-        atol=1e-2 * args.rtol,
-    )
+    try:
+        sol = solve_temperatures(
+            args.model,
+            params,
+            T0,
+            t1=t1,
+            drive=drive,
+            saveat=args.points,
+            rtol=args.rtol,
+            atol=1e-2 * args.rtol,
+            max_steps=MAX_SOLVER_STEPS,
+        )
+    except ParameterError as exc:
+        if exc.name != "max_steps":
+            raise
+        raise ParameterError(
+            "--t1", t1, f"times reached in {MAX_SOLVER_STEPS} solver steps at --rtol "
+            f"{args.rtol:g} (a larger --rtol or a shorter --t1 helps)"
+        ) from None  # fmt: skip
     result = {
         "model": args.model,
         "dim": args.dim,
@@ -154,8 +178,10 @@ def _text(result) -> str:
 
 
 def run(args) -> int:
-    if args.points < 2:
-        raise ParameterError("--points", args.points, "integers >= 2")
+    check_count("--points", args.points, 2, MAX_POINTS, "rows of the output table")
+    check_range("--rtol", args.rtol, MIN_RTOL, 1.0, hi_open=True)
+    if args.plot:
+        check_output("--plot", args.plot, suffixes=PLOT_FORMATS)
     result = compute(args)
     emit(
         args.format,

@@ -14,14 +14,15 @@ after saving what was computed.
 
 from __future__ import annotations
 
-import csv
-import io
-import json
 import math
 import os
 import sys
 
+from .._atomic import remove_stale_temporaries
+from ..collision import RULES
+from ..dsmc.cell import WALL_RULES
 from ..params import ParameterError
+from ._output import PLOT_FORMATS, check_count, check_memory, check_output, check_seed, emit
 
 #: run settings: default and --quick (n_sim simulation particles, times in s)
 SETTINGS = {
@@ -44,9 +45,8 @@ def add_parser(p):
     p.add_argument("--n-sim", type=int, help="simulation particles per run")
     p.add_argument("--duration", type=float, help="measured time per run (s)")
     p.add_argument("--transient", type=float, help="discarded transient per run (s)")
-    p.add_argument("--wall", choices=("smooth", "rough"), default="smooth")
-    p.add_argument("--rule", choices=("walton", "walton-translational", "constant"),
-                   default="walton")  # fmt: skip
+    p.add_argument("--wall", choices=WALL_RULES, default=WALL_RULES[0])
+    p.add_argument("--rule", choices=RULES, default="walton")
     p.add_argument("--out", metavar="FILE.npz", help="save results atomically; resume")
     p.add_argument("--plot", metavar="FILE.png", help="figure of the flux-balance check")
     p.add_argument(
@@ -106,40 +106,72 @@ def _row(k, case, res):
     }
 
 
+#: memory estimate: bytes per simulation particle of the compiled cell step (an upper
+#: bound of its state, collision-cell lists and temporaries)
+_BYTES_PER_PARTICLE = 2000
+#: longest --duration / --transient (s): 5000 times the paper's 20 s runs, days of computing
+_MAX_TIME = 1e5
+
+
+def _check(args, settings) -> None:
+    """Every argument checked before any work starts."""
+    check_count("--n-sim", settings["n_sim"], 2, 10**9)
+    check_memory("--n-sim", settings["n_sim"], _BYTES_PER_PARTICLE * settings["n_sim"],
+                 f"{settings['n_sim']} particles")  # fmt: skip
+    for name in ("duration", "transient"):
+        lo_open = name == "duration"
+        if not (0 < settings[name] if lo_open else 0 <= settings[name]) <= _MAX_TIME:
+            raise ParameterError(
+                f"--{name}", settings[name], f"{'(' if lo_open else '['}0, {_MAX_TIME:g}] s "
+                "(5000 times the paper's 20 s runs)"
+            )  # fmt: skip
+    check_seed(args.seed)
+    if args.out:
+        check_output("--out", args.out)
+    if args.plot:
+        check_output("--plot", args.plot, suffixes=PLOT_FORMATS)
+    if args.plot_profiles:
+        check_output("--plot-profiles", args.plot_profiles, prefix=True)
+
+
 def run(args) -> int:
     from ..experiment import TABLE1
 
     selected = sorted(set(args.run)) if args.run else list(range(1, len(TABLE1) + 1))
     for k in selected:
         if not 1 <= k <= len(TABLE1):
-            raise ParameterError("run", k, f"[1, {len(TABLE1)}]")
+            raise ParameterError("--run", k, f"[1, {len(TABLE1)}]")
     settings = _settings(args)
-    if settings["n_sim"] < 2:
-        raise ParameterError("n_sim", settings["n_sim"], "integers >= 2")
+    _check(args, settings)
+    if args.out:
+        remove_stale_temporaries(args.out)
     done = _load(args.out, settings)
-    interrupted = _simulate(selected, settings, done, args.out)
+    results = {}  # run -> VibratedCellResult of the runs simulated now
+    interrupted = _simulate(selected, settings, done, args.out, results)
     rows = [done[k] for k in selected if k in done]
     if not rows:
         print("granmf table1: interrupted before any run finished", file=sys.stderr)
         return 130
-    check = _check(rows)
+    cell_results = [results[r["run"]] if r["run"] in results else _result(r) for r in rows]
+    check = _flux_check(rows, cell_results)
     if args.plot:
         from ..plotting import plot_flux_balance_check
 
         plot_flux_balance_check(check, args.plot)
     if args.plot_profiles:
-        _plot_runs(rows, args.plot_profiles)
+        _plot_runs(rows, cell_results, args.plot_profiles)
     out = {"runs": [{k: v for k, v in r.items() if k != "result"} for r in rows],
            "flux_balance": check, "settings": settings}  # fmt: skip
-    print(_format(out, args.format), end="")
+    emit(args.format, data=out, text=lambda: _format(out, "text").rstrip("\n"), indent=1,
+         header=_CSV_HEADER, rows=_csv_rows(out))  # fmt: skip
     if interrupted:
         print("granmf table1: interrupted; rerun the same command to resume", file=sys.stderr)
         return 130
     return 0
 
 
-def _simulate(selected, settings, done, out_path) -> bool:
-    """Run the missing cases; returns True if interrupted (Ctrl-C)."""
+def _simulate(selected, settings, done, out_path, results) -> bool:
+    """Run the missing cases (their results into ``results``); True if interrupted."""
     from .._jax import jax
     from ..dsmc.cell import run_table1_case
     from ..experiment import TABLE1
@@ -159,6 +191,7 @@ def _simulate(selected, settings, done, out_path) -> bool:
         if res.interrupted:
             return True
         done[k] = _row(k, case, res)
+        results[k] = res
         if out_path is not None:
             _save(out_path, settings, done)
             if os.path.exists(ckpt):
@@ -166,45 +199,46 @@ def _simulate(selected, settings, done, out_path) -> bool:
     return False
 
 
-def _results(rows):
+def _result(row):
+    """The :class:`VibratedCellResult` of a run read back from the ``--out`` file."""
     from ..dsmc.cell import VibratedCellResult
 
-    return [VibratedCellResult.from_dict(r["result"]) for r in rows]
+    return VibratedCellResult.from_dict(row["result"])
 
 
-def _check(rows):
+def _flux_check(rows, cell_results):
     from ..dsmc.cell import flux_balance_check
     from ..experiment import TABLE1
 
     cases = [TABLE1[r["run"] - 1] for r in rows]
-    return flux_balance_check([c.cell for c in cases], [c.a_omega for c in cases], _results(rows))
+    return flux_balance_check([c.cell for c in cases], [c.a_omega for c in cases], cell_results)
 
 
-def _plot_runs(rows, prefix):
+def _plot_runs(rows, cell_results, prefix):
     from ..plotting import plot_cell_distributions, plot_cell_profiles
 
-    for r, res in zip(rows, _results(rows), strict=True):
+    for r, res in zip(rows, cell_results, strict=True):
         plot_cell_profiles(res, f"{prefix}-run{r['run']}-profiles.png")
         plot_cell_distributions(res, f"{prefix}-run{r['run']}-distributions.png")
 
 
+_CSV_HEADER = ["run", "phi", "A", "A_omega", "Ty_over_Tx_sim", "Ty_over_Tx_err",
+               "Ty_over_Tx_paper", "Ttr_over_Trot_sim", "Ttr_over_Trot_err",
+               "Ttr_over_Trot_paper", "T_y_sim", "T_y_err", "T_y_eq13_r", "T_y_eq13_re",
+               "n_hot", "n_hot_err"]  # fmt: skip
+
+
+def _csv_rows(out):
+    for r, p in zip(out["runs"], out["flux_balance"]["points"], strict=True):
+        a, b = r["Ty_over_Tx"], r["Ttr_over_Trot"]
+        yield [r["run"], r["phi"], r["A"], r["A_omega"], a["sim"], a["err"], a["paper"],
+               b["sim"], b["err"], b["paper"], p["T_y_sim"], p["T_y_err"], p["T_y_eq13_r"],
+               p["T_y_eq13_re"], p["n_hot"], p["n_hot_err"]]  # fmt: skip
+
+
 def _format(out, fmt) -> str:
-    if fmt == "json":
-        return json.dumps(out, indent=1) + "\n"
+    """The text table of ``out`` (``fmt`` = ``"text"``)."""
     runs, points = out["runs"], out["flux_balance"]["points"]
-    if fmt == "csv":
-        buf = io.StringIO()
-        w = csv.writer(buf, lineterminator="\n")
-        w.writerow(["run", "phi", "A", "A_omega", "Ty_over_Tx_sim", "Ty_over_Tx_err",
-                    "Ty_over_Tx_paper", "Ttr_over_Trot_sim", "Ttr_over_Trot_err",
-                    "Ttr_over_Trot_paper", "T_y_sim", "T_y_err", "T_y_eq13_r", "T_y_eq13_re",
-                    "n_hot", "n_hot_err"])  # fmt: skip
-        for r, p in zip(runs, points, strict=True):
-            a, b = r["Ty_over_Tx"], r["Ttr_over_Trot"]
-            w.writerow([r["run"], r["phi"], r["A"], r["A_omega"], a["sim"], a["err"],
-                        a["paper"], b["sim"], b["err"], b["paper"], p["T_y_sim"], p["T_y_err"],
-                        p["T_y_eq13_r"], p["T_y_eq13_re"], p["n_hot"], p["n_hot_err"]])  # fmt: skip
-        return buf.getvalue()
     lines = [
         "Table 1: cold-zone temperature ratios, DSMC (+- standard error) vs measured",
         f"{'run':>3} {'phi':>6} {'A (mm)':>7} {'Aω (m/s)':>9} | {'Ty/Tx sim':>14} {'paper':>6} "
