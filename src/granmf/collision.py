@@ -126,7 +126,10 @@ def collide(v1, v2, w1, w2, n, *, e, beta0, mu=math.inf, q=0.5, radius, rule="wa
     """
     if rule not in RULES:
         raise ParameterError("rule", rule, "{" + ", ".join(RULES) + "}")
-    check_material(e, beta0, mu, q)
+    check_range("e", e, 0.0, 1.0)
+    check_range("beta0", beta0, -1.0, 1.0)
+    check_range("mu", mu, 0.0, math.inf, allow_inf=True)
+    check_range("q", q, 0.0, 1.0, lo_open=True)
     check_range("radius", radius, 0.0, math.inf, lo_open=True, hi_open=True)
     v1, v2, w1, w2, n = (
         a if _xp(a) is not np else np.asarray(a, float) for a in (v1, v2, w1, w2, n)
