@@ -80,8 +80,17 @@ def check_output(option: str, path, *, suffixes=None, prefix: bool = False) -> N
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
         raise ParameterError(option, path, f"a path in an existing folder ({folder} is not one)")
-    if not os.access(folder, os.W_OK | os.X_OK):
-        raise ParameterError(option, path, f"a path in a writable folder ({folder} is not)")
+    import tempfile
+
+    from .._atomic import temporary_prefix
+
+    try:  # os.access says yes to root even where nothing can be created (/proc)
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=temporary_prefix(path)):
+            pass
+    except OSError:
+        raise ParameterError(
+            option, path, f"a path in a writable folder ({folder} is not)"
+        ) from None
 
 
 def check_count(option: str, value: int, lo: int, hi: int, why: str = "") -> int:

@@ -118,11 +118,11 @@ def _check(args, settings) -> None:
     check_count("--n-sim", settings["n_sim"], 2, 10**9)
     check_memory("--n-sim", settings["n_sim"], _BYTES_PER_PARTICLE * settings["n_sim"],
                  f"{settings['n_sim']} particles")  # fmt: skip
-    for name in ("duration", "transient"):
-        lo_open = name == "duration"
-        if not (0 < settings[name] if lo_open else 0 <= settings[name]) <= _MAX_TIME:
+    for name, lo_open in (("duration", True), ("transient", False)):
+        value = settings[name]
+        if not ((0 < value) if lo_open else (0 <= value)) or not value <= _MAX_TIME:
             raise ParameterError(
-                f"--{name}", settings[name], f"{'(' if lo_open else '['}0, {_MAX_TIME:g}] s "
+                f"--{name}", value, f"{'(' if lo_open else '['}0, {_MAX_TIME:g}] s "
                 "(5000 times the paper's 20 s runs)"
             )  # fmt: skip
     check_seed(args.seed)
