@@ -62,7 +62,6 @@ def test_broken_pipe_is_quiet():
     [
         ["table2", "--mu", "1e-200"],  # the rotational coupling underflows: no ratio
         ["table2", "--mu", "nan"],
-        ["table2", "--q", "1e-300"],  # the same underflow, through the inertia factor
         ["fluxbalance", "--a-omega", "1e300"],  # T_y = m (A omega)^2 overflows
         ["ode", "--cooling", "--T0", "0", "0"],
         ["ode", "--T0", "-1", "0"],

@@ -40,11 +40,22 @@ def test_text_output_and_npz(tmp_path, capsys):
     path = tmp_path / "run.npz"
     assert main(["dsmc", *SMALL, "--out", str(path)]) == 0
     text = capsys.readouterr().out
-    assert "T_tr/T_rot" in text and "mean field (steady)  A" in text
     data = np.load(path)
     assert data["series_T_tr"].shape == (120, 1)
-    assert json.loads(str(data["summary"]))["steps"] == 120
+    summary = json.loads(str(data["summary"]))
+    assert summary["steps"] == 120 and summary["interrupted"] is False
     assert not (tmp_path / "run.npz.ckpt.npz").exists()  # removed after success
+    # the summary is the time-weighted batch mean of the saved series (discard 0.5, 5 batches)
+    T, dt = data["series_T_tr"][60:, 0].reshape(5, 12), data["series_dt"][60:, 0].reshape(5, 12)
+    assert summary["T_tr"] == pytest.approx(np.mean((T * dt).sum(1) / dt.sum(1)), rel=1e-12)
+    assert summary["collisions"] == int(data["series_collisions"].sum())
+    # the text prints the same numbers, and model A's ratio from granmf.steady_state_ratio
+    values = dict(line.split(None, 1) for line in text.splitlines()[1:4])
+    ratio = float(values["T_tr/T_rot"].split()[0])
+    assert ratio == pytest.approx(summary["ratio"], rel=1e-4)
+    assert int(text.split("collisions")[1].split()[0]) == summary["collisions"]
+    theory = steady_state_ratio("A", e=0.64, beta0=0.7, mu=0.14)
+    assert f"mean field (steady)  A {theory:.4g}" in text
 
 
 def test_checkpoint_resume_matches_fresh_run(tmp_path, capsys):

@@ -8,8 +8,10 @@ import json
 import subprocess
 import sys
 
+import matplotlib.image
 import pytest
 
+import granmf
 from granmf.cli import main
 
 # --quick's n_sim (shares the compiled kernel with tests/test_dsmc_cell.py), short times
@@ -35,6 +37,17 @@ def test_json_output(out_file, capsys):
         assert r["deviation"] == pytest.approx(r["sim"] - paper)
     (point,) = data["flux_balance"]["points"]
     assert point["T_y_sim"] > 0 and point["T_y_eq13_re"] < point["T_y_eq13_r"]
+    # the printed Eq. (13) values follow from the simulated N_H, H_H and R_T of the same run
+    assert point["ratio_yx"] == row["Ty_over_Tx"]["sim"]
+    cell = granmf.TABLE1[2].cell.replace(hot_layer=point["hot_layer"])
+    for key, eff in (("T_y_eq13_r", False), ("T_y_eq13_re", True)):
+        expected = granmf.cold_zone_temperature(
+            cell, 0.283, n_hot=point["n_hot"], ratio_yx=point["ratio_yx"],
+            effective_restitution=eff,
+        )  # fmt: skip
+        assert point[key] == pytest.approx(float(expected), rel=1e-12)
+    # the cold zone is colder than the wall's kinetic energy m (A omega)^2 / 2 per disk
+    assert point["T_y_sim"] < 0.5 * cell.mass * 0.283**2
     assert {f["effective_restitution"] for f in data["flux_balance"]["fits"]} == {False, True}
 
 
@@ -58,6 +71,8 @@ def test_plot(out_file, tmp_path):
         tmp_path / "cell-run3-distributions.png",
     ):
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        image = matplotlib.image.imread(path)
+        assert image.shape[0] > 200 and image.shape[1] > 200 and image.std() > 0.05  # drawn
 
 
 def test_settings_mismatch_refused(out_file, capsys):

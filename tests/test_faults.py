@@ -295,6 +295,17 @@ def test_large_finite_mu_is_the_no_sliding_limit():
             )
 
 
+def test_tiny_q_is_the_no_sliding_limit_too():
+    """q = 1e-300 makes the Walton slope mu (1+e)(1+1/q) overflow: sticking, as model A
+    (T_tr/T_rot grows as 1/q)."""
+    a = granmf.steady_state_ratio("A", e=0.64, beta0=0.7, mu=0.14, q=1e-300)
+    assert a == pytest.approx(1e200 * granmf.steady_state_ratio(
+        "A", e=0.64, beta0=0.7, mu=0.14, q=1e-100), rel=1e-9)  # fmt: skip
+    for model in "BCDE":
+        ratio = granmf.steady_state_ratio(model, e=0.64, beta0=0.7, mu=0.14, q=1e-300)
+        assert ratio == pytest.approx(a, rel=1e-12)
+
+
 def test_ode_large_mu_matches_inf(capsys):
     """Eq. (1) at mu = 1e200 relaxes to the no-sliding ratio of every model, 26/17."""
     assert main(["ode", "--mu", "1e200", "--points", "3", "--format", "json"]) == 0
