@@ -154,7 +154,8 @@ def test_cold_or_overflowing_start_refused(T0, capsys):
 
 def test_cold_start_bound_is_the_drive_time_scale():
     """Just above the stated bound the run starts; below it, it is refused (dt ~ T^-1/2)."""
-    from granmf.dsmc.homogeneous import HomogeneousGas, check_start, init
+    from granmf.dsmc._start import check_start
+    from granmf.dsmc.homogeneous import HomogeneousGas, init
 
     gas = HomogeneousGas(granmf.PAPER_MATERIAL, drive=1e-4)
     x = np.asarray(init(gas, 400, 1, T_tr=1e-12).x)
