@@ -345,6 +345,7 @@ def test_ode_large_mu_matches_inf(capsys):
         (["table1", "--quick", "--out", "/proc/x.npz"], "writable"),
         (["table1", "--quick", "--plot-profiles", "/proc/fig"], "writable"),
         (["table2", "--e", "1.5"], "e=1.5"),
+        (["fluxbalance", "--plot", "fig.xyz"], "--plot"),
     ],
 )
 def test_one_line_before_any_work(argv, words, capsys, tmp_path, monkeypatch):

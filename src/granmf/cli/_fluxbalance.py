@@ -7,7 +7,7 @@ import argparse
 from ..experiment import cell_for_area_fraction, table1_runs
 from ..fluxbalance import WALL_MODELS, default_n_hot, predict
 from ..params import ParameterError
-from ._output import emit
+from ._output import PLOT_FORMATS, check_output, emit
 
 EPILOG = """\
 defaults: both area fractions of the paper (0.166 and 0.083) at the A omega of its Table 1;
@@ -120,6 +120,8 @@ def _points(predictions):
 
 
 def run(args) -> int:
+    if args.plot:
+        check_output("--plot", args.plot, suffixes=PLOT_FORMATS)
     predictions = _predictions(args)
     common = {k: v for k, v in predictions[0].cell.as_dict().items() if k != "n_particles"}
     parameters = {
