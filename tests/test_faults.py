@@ -377,3 +377,14 @@ def main_help(args) -> str:
     with contextlib.redirect_stdout(buf), pytest.raises(SystemExit):
         main(args)
     return buf.getvalue()
+
+
+def test_emit_refuses_a_non_finite_result(capsys):
+    from granmf.cli._output import emit
+
+    for fmt in ("json", "text"):
+        with pytest.raises(ValueError, match=r"not finite \(runs\.1\.ratio=nan\)"):
+            emit(fmt, data={"runs": [{"ratio": 1.0}, {"ratio": math.nan}]}, text=str, finite=True)
+    assert capsys.readouterr().out == ""  # nothing half-written
+    emit("json", data={"mu": math.inf}, text=str)  # an input such as mu = inf is allowed
+    assert json.loads(capsys.readouterr().out) == {"mu": "inf"}
