@@ -229,7 +229,7 @@ def test_same_seed_same_bytes(capsys):
         ("jax 2.0", "e=2.0"),
         ("jax 1-d", "single number"),
         ([0.5, 0.6], "single number"),
-        (np.array([0.5, 0.6]), "e=[0.5, 0.6]"),
+        (np.array([0.5, 0.6]), "e=[0.5, 0.6] is outside the allowed range [0, 1] (a single number"),
         ("0.5", "real number"),
         (True, "real number"),
         (np.float64(1.5), "e=1.5"),
@@ -240,10 +240,10 @@ def test_library_validation_is_even(value, words):
 
     if isinstance(value, str) and value.startswith("jax"):
         value = jnp.array(2.0) if value == "jax 2.0" else jnp.array([0.5, 0.6])
-    for call in (
-        lambda: granmf.steady_state_ratio("E", e=value, beta0=0.7, mu=0.14),
-        lambda: granmf.Material(e=value, beta0=0.7),
-    ):
+    calls = [lambda: granmf.steady_state_ratio("E", e=value, beta0=0.7, mu=0.14)]
+    if "single number" not in words:  # a Material of arrays in [0, 1] is a sweep
+        calls.append(lambda: granmf.Material(e=value, beta0=0.7))
+    for call in calls:
         with pytest.raises(granmf.ParameterError) as info:
             call()
         assert info.value.name == "e" and words in str(info.value)

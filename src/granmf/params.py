@@ -182,12 +182,13 @@ def check_scalar(name: str, value, lo: float = -math.inf, hi: float = math.inf, 
     return check_range(name, value, lo, hi, scalar=True, **kw)
 
 
-def check_material(e, beta0, mu, q) -> None:
-    """Validate the four material numbers of :class:`Material` (single numbers each)."""
-    check_scalar("e", e, 0.0, 1.0)
-    check_scalar("beta0", beta0, -1.0, 1.0)
-    check_scalar("mu", mu, 0.0, math.inf, allow_inf=True)
-    check_scalar("q", q, 0.0, 1.0, lo_open=True)
+def check_material(e, beta0, mu, q, *, scalar: bool = True) -> None:
+    """Validate the four material numbers of :class:`Material`: single numbers, or with
+    ``scalar=False`` arrays checked elementwise (a :class:`Material` of arrays is a sweep)."""
+    check_range("e", e, 0.0, 1.0, scalar=scalar)
+    check_range("beta0", beta0, -1.0, 1.0, scalar=scalar)
+    check_range("mu", mu, 0.0, math.inf, allow_inf=True, scalar=scalar)
+    check_range("q", q, 0.0, 1.0, lo_open=True, scalar=scalar)
 
 
 def check_dim(dim) -> int:
@@ -226,7 +227,7 @@ class Material:
     q: float = 0.5
 
     def __post_init__(self):
-        check_material(self.e, self.beta0, self.mu, self.q)
+        check_material(self.e, self.beta0, self.mu, self.q, scalar=False)
 
 
 #: The paper's measured brass disks: r = 0.64, beta0 = 0.7, mu = 0.14, uniform disks.
