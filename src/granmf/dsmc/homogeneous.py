@@ -74,6 +74,7 @@ from ..collision import RULES, _collide_components, _cross_c, _dot_c, collide
 from ..models import pair_correlation
 from ..params import Material, ParameterError, check_dim, check_packing, check_range
 from ._checkpoint import run_chunked
+from ._start import check_start
 
 __all__ = [
     "DSMCResult",
@@ -891,6 +892,7 @@ def run_homogeneous(
     key = _as_key(key)
     keys = jax.random.split(key, replicas)
     states = [init(gas, n, k, T_tr=T_tr, T_rot=T_rot) for k in keys]
+    check_start(gas, [s.x for s in states], T_tr=T_tr, T_rot=T_rot)
     state0 = {
         "x": jnp.stack([s.x for s in states]),
         "key": jnp.stack([s.key for s in states]),
