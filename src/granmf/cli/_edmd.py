@@ -14,7 +14,12 @@ import math
 import os
 import sys
 
+from ..collision import RULES
+from ..dsmc.cell import WALL_RULES
 from ..params import ParameterError
+
+#: longest --duration / --transient (s), as granmf table1
+_MAX_TIME = 1e5
 
 #: ``granmf table1 --method edmd`` run settings: measured and discarded times (s)
 TABLE1_SETTINGS = {
@@ -32,11 +37,10 @@ def add_parser(p):
     p.add_argument("--transient", type=float, default=10.0, help="discarded transient (s)")
     p.add_argument("--seed", type=int, default=0, help="numpy seed of the initial state")
     p.add_argument("--fps", type=float, default=900.0, help="camera frames per second")
-    p.add_argument("--rule", choices=("walton", "walton-translational", "constant"),
-                   default="walton")  # fmt: skip
-    p.add_argument("--wall", choices=("smooth", "rough"), default="smooth",
+    p.add_argument("--rule", choices=RULES, default="walton")
+    p.add_argument("--wall", choices=WALL_RULES, default=WALL_RULES[0],
                    help="tangential rule of the vibrating walls")  # fmt: skip
-    p.add_argument("--side-wall", choices=("smooth", "rough"), help="of the side walls")
+    p.add_argument("--side-wall", choices=WALL_RULES, help="of the side walls")
     p.add_argument("--wall-restitution", type=float, help="alpha of the vibrating walls")
     p.add_argument("--side-restitution", type=float, help="alpha of the side walls")
     p.add_argument("--wall-beta0", type=float, help="beta0 of rough walls")
@@ -125,6 +129,23 @@ def _load_result(path, settings):
     return meta.get("row")
 
 
+def _check(args) -> None:
+    """The arguments that no library function sees, checked before any work starts."""
+    from .._atomic import remove_stale_temporaries
+    from ._output import check_output, check_seed
+
+    check_seed(args.seed)
+    for name, value, lo_open in (("--duration", args.duration, True),
+                                 ("--transient", args.transient, False)):  # fmt: skip
+        if not ((0 < value) if lo_open else (0 <= value)) or not value <= _MAX_TIME:
+            raise ParameterError(name, value, f"{'(' if lo_open else '['}0, {_MAX_TIME:g}] s")
+    if args.out:
+        check_output("--out", args.out)
+        remove_stale_temporaries(args.out)
+    if args.frames:
+        check_output("--frames", args.frames, suffixes=(".csv", ".gz"))
+
+
 def run(args) -> int:
     import json
 
@@ -132,6 +153,7 @@ def run(args) -> int:
     from ..experiment import TABLE1
     from ._output import emit
 
+    _check(args)
     k, cell, amplitude, frequency = _case(args)
     kw = {name: getattr(args, name) for name in _WALL_OPTIONS if getattr(args, name) is not None}
     kw.update(duration=args.duration, transient=args.transient, fps=args.fps, rule=args.rule,
@@ -174,7 +196,7 @@ def _write_csv(path, table):
 def table1_settings(args) -> dict:
     """The ``granmf table1 --method edmd`` settings (saved with ``--out``)."""
     if args.n_sim is not None:
-        raise ParameterError("n_sim", args.n_sim, "unset with --method edmd (it simulates the "
+        raise ParameterError("--n-sim", args.n_sim, "unset with --method edmd (it simulates the "
                              "N real disks)")  # fmt: skip
     s = dict(TABLE1_SETTINGS["quick" if args.quick else "full"])
     for name in ("duration", "transient"):
