@@ -1,0 +1,140 @@
+"""Golden outputs: the simulators and two CLI commands reproduce numbers recorded before the
+restructuring of issue 11 (same keys, same settings) to 1e-12 relative.
+
+The files in ``tests/data/golden_*`` were written by ``PYTHONPATH=src python
+tests/test_golden.py --record`` at the commit that added this test (before any code was
+moved); rerun it only when a change of the numbers is intended and explained.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+DATA = Path(__file__).resolve().parent / "data"
+RTOL = 1e-12
+
+#: settings of ``granmf table1`` (also used for the direct cell run, so the jit cache is shared)
+TABLE1_ARGS = ["table1", "--quick", "--run", "3", "--n-sim", "400", "--duration", "1",
+               "--transient", "0.5", "--format", "json"]  # fmt: skip
+#: the same gas, size and seed as the driven run of ``_homogeneous`` (one compilation for both)
+DSMC_ARGS = ["dsmc", "--n", "400", "--steps", "200", "--chunk", "100", "--format", "json"]
+
+
+def _homogeneous() -> dict:
+    """Arrays of the homogeneous DSMC: a driven 2D run, a cooling 3D run with two replicas,
+    five public ``step`` calls and the numpy diagnostics on the final state."""
+    import granmf
+    from granmf.dsmc import homogeneous as h
+
+    out = {}
+    gas = granmf.HomogeneousGas(granmf.PAPER_MATERIAL, drive=1e-4)
+    res = granmf.run_homogeneous(gas, 400, 200, key=0, chunk=100)
+    for k, v in res.series.items():
+        out[f"driven_{k}"] = np.asarray(v)
+    for k, v in res.hists.items():
+        out[f"driven_{k}"] = np.asarray(v)
+    out["driven_x"] = np.asarray(res.state.x)
+    out["driven_time"] = np.asarray(res.state.time)
+
+    gas3 = granmf.HomogeneousGas(granmf.Material(e=0.8, beta0=0.3, mu=0.5), rule="constant",
+                                 dim=3, phi=0.1)  # fmt: skip
+    res3 = granmf.run_homogeneous(gas3, 300, 60, key=11, chunk=30, replicas=2, bins=8)
+    for k in ("T_tr", "T_rot", "dt", "collisions"):
+        out[f"cooling3d_{k}"] = np.asarray(res3.series[k])
+    out["cooling3d_x"] = np.asarray(res3.state.x)
+
+    state = h.init(gas, 300, 7)
+    for _ in range(5):
+        state, info = h.step(gas, state)
+    out["step_x"] = np.asarray(state.x)
+    out["step_time"] = np.asarray(state.time)
+    out["step_info"] = np.array([float(info[k]) for k in sorted(info)])
+
+    v, w = np.asarray(res.state.v[0]), np.asarray(res.state.w[0])
+    out["balance_ratio"] = np.array(granmf.balance_ratio(gas, v, w, seed=2, pairs=20_000))
+    rates = granmf.collision_rates(gas, v, w, seed=2, pairs=20_000)
+    out["collision_rates"] = np.array([*rates["T_tr"], *rates["T_rot"]])
+    return out
+
+
+def _cell():
+    """The vibrated cell: Table 1's run 3 with the settings of ``TABLE1_ARGS``: its result and
+    per-batch tallies."""
+    import jax
+
+    from granmf.dsmc.cell import run_table1_case
+    from granmf.experiment import TABLE1
+
+    res = run_table1_case(TABLE1[2], jax.random.fold_in(jax.random.key(0), 3), n_sim=400,
+                          duration=1.0, transient=0.5, desc="golden")  # fmt: skip
+    arrays = {f"batches_{k}": np.asarray(v) for k, v in res.batches.items()}
+    return res.to_dict(), arrays
+
+
+def _cli(argv) -> dict:
+    import contextlib
+    import io
+
+    from granmf.cli import main
+
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        assert main(list(argv)) == 0
+    return json.loads(buf.getvalue())
+
+
+def _assert_close(new, old, path="$"):
+    """Nested dict/list/number equality to RTOL (None, str, bool exactly)."""
+    if isinstance(old, dict):
+        assert set(new) == set(old), f"{path}: keys {sorted(set(new) ^ set(old))}"
+        for k in old:
+            _assert_close(new[k], old[k], f"{path}.{k}")
+    elif isinstance(old, list):
+        assert len(new) == len(old), path
+        for k, (a, b) in enumerate(zip(new, old, strict=True)):
+            _assert_close(a, b, f"{path}[{k}]")
+    elif isinstance(old, (bool, str)) or old is None:
+        assert new == old, f"{path}: {new!r} != {old!r}"
+    else:
+        np.testing.assert_allclose(new, old, rtol=RTOL, atol=0, err_msg=path)
+
+
+def test_homogeneous_dsmc_reproduces_the_golden_arrays():
+    gold = np.load(DATA / "golden_homogeneous.npz")
+    new = _homogeneous()
+    assert set(new) == set(gold.files)
+    for k in gold.files:
+        np.testing.assert_allclose(new[k], gold[k], rtol=RTOL, atol=0, err_msg=k)
+
+
+def test_vibrated_cell_reproduces_the_golden_result():
+    summary, arrays = _cell()
+    _assert_close(summary, json.loads((DATA / "golden_cell.json").read_text()))
+    gold = np.load(DATA / "golden_cell.npz")
+    assert set(arrays) == set(gold.files)
+    for k in gold.files:
+        np.testing.assert_allclose(arrays[k], gold[k], rtol=RTOL, atol=0, err_msg=k)
+
+
+@pytest.mark.parametrize("name, argv", [("table1", TABLE1_ARGS), ("dsmc", DSMC_ARGS)])
+def test_cli_json_reproduces_the_golden_output(name, argv):
+    _assert_close(_cli(argv), json.loads((DATA / f"golden_cli_{name}.json").read_text()))
+
+
+def _record():
+    DATA.mkdir(exist_ok=True)
+    np.savez_compressed(DATA / "golden_homogeneous.npz", **_homogeneous())
+    summary, arrays = _cell()
+    (DATA / "golden_cell.json").write_text(json.dumps(summary, indent=0) + "\n")
+    np.savez_compressed(DATA / "golden_cell.npz", **arrays)
+    for name, argv in (("table1", TABLE1_ARGS), ("dsmc", DSMC_ARGS)):
+        (DATA / f"golden_cli_{name}.json").write_text(json.dumps(_cli(argv), indent=0) + "\n")
+
+
+if __name__ == "__main__" and "--record" in sys.argv:
+    _record()
