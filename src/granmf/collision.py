@@ -38,9 +38,13 @@ from .params import ParameterError, check_range
 
 __all__ = [
     "RULES",
+    "array_namespace",
     "collide",
+    "collide_components",
     "collision_energy_change",
     "contact_velocity",
+    "cross_c",
+    "dot_c",
     "normal_tangential",
     "tangential_restitution",
 ]
@@ -49,7 +53,7 @@ __all__ = [
 RULES = ("constant", "walton", "walton-translational")
 
 
-def _xp(*arrays):
+def array_namespace(*arrays):
     """numpy, or jax.numpy when any input is a JAX array or tracer."""
     for a in arrays:
         if type(a).__module__.startswith("jax"):
@@ -75,13 +79,13 @@ def contact_velocity(v1, v2, w1, w2, n, *, radius):
 
     ``radius`` is the particle radius ``a`` (m); see the module docstring for shapes.
     """
-    xp = _xp(v1, v2, w1, w2, n)
+    xp = array_namespace(v1, v2, w1, w2, n)
     return v1 - v2 - radius * _cross_n(w1 + w2, n, xp)
 
 
 def normal_tangential(g, n):
     """Split a relative velocity into ``(g . n, g - (g . n) n)`` (m/s)."""
-    xp = _xp(g, n)
+    xp = array_namespace(g, n)
     gn = _dot(g, n, xp)
     return gn, g - gn[..., None] * n
 
@@ -93,7 +97,7 @@ def tangential_restitution(gn_abs, gt_abs, *, e, beta0, mu, q=0.5):
     velocities (m/s).  ``mu = inf`` gives the constant ``beta0``; ``mu = 0`` gives ``-1``
     (smooth).  A contact with ``g_t = 0`` sticks (``beta0``).  Dimensionless.
     """
-    xp = _xp(gn_abs, gt_abs, e, beta0, mu, q)
+    xp = array_namespace(gn_abs, gt_abs, e, beta0, mu, q)
     gt_pos = gt_abs > 0
     cot = xp.where(gt_pos, gn_abs / xp.where(gt_pos, gt_abs, 1.0), math.inf)
     use = (mu > 0) & (cot > 0)
@@ -126,7 +130,7 @@ def collide(v1, v2, w1, w2, n, *, e, beta0, mu=math.inf, q=0.5, radius, rule="wa
     """
     if rule not in RULES:
         raise ParameterError("rule", rule, "{" + ", ".join(RULES) + "}")
-    xp = _xp(v1, v2, w1, w2, n, e, beta0, mu, q, radius)
+    xp = array_namespace(v1, v2, w1, w2, n, e, beta0, mu, q, radius)
     dim = n.shape[-1]
 
     def split(a):
@@ -135,7 +139,7 @@ def collide(v1, v2, w1, w2, n, *, e, beta0, mu=math.inf, q=0.5, radius, rule="wa
     def spin(w):
         return (w,) if dim == 2 else split(w)
 
-    v1n, v2n, w1n, w2n = _collide_components(
+    v1n, v2n, w1n, w2n = collide_components(
         split(v1), split(v2), spin(w1), spin(w2), split(n),
         e=e, beta0=beta0, mu=mu, q=q, radius=radius, rule=rule, xp=xp,
     )  # fmt: skip
@@ -144,7 +148,7 @@ def collide(v1, v2, w1, w2, n, *, e, beta0, mu=math.inf, q=0.5, radius, rule="wa
     return tuple(xp.stack(c, axis=-1) for c in (v1n, v2n, w1n, w2n))
 
 
-def _cross_c(a, b):
+def cross_c(a, b):
     """Cross product of component tuples: 2D ``w x n`` (``a = (w_z,)``) or ``n x v`` (z
     component, as a 1-tuple); 3D the usual 3-vector."""
     if len(b) == 2:
@@ -154,14 +158,15 @@ def _cross_c(a, b):
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
-def _dot_c(a, b):
+def dot_c(a, b):
+    """Dot product of component tuples ``a`` and ``b`` (elementwise over the arrays)."""
     out = a[0] * b[0]
     for x, y in zip(a[1:], b[1:], strict=True):
         out = out + x * y
     return out
 
 
-def _collide_components(v1, v2, w1, w2, n, *, e, beta0, mu, q, radius, rule, xp=np):
+def collide_components(v1, v2, w1, w2, n, *, e, beta0, mu, q, radius, rule, xp=np):
     """:func:`collide` on tuples of components (structure of arrays): the one implementation.
 
     ``v1``, ``v2``, ``n``: ``d``-tuples of arrays (m/s; unit normal); ``w1``, ``w2``: the
@@ -171,21 +176,21 @@ def _collide_components(v1, v2, w1, w2, n, *, e, beta0, mu, q, radius, rule, xp=
     ``(v1', v2', w1', w2')``.
     """
     g = tuple(a - b for a, b in zip(v1, v2, strict=True))
-    gn = _dot_c(g, n)
+    gn = dot_c(g, n)
     spin = tuple(a + b for a, b in zip(w1, w2, strict=True))
-    gc = tuple(a - radius * c for a, c in zip(g, _cross_c(spin, n), strict=True))
-    gcn = _dot_c(gc, n)
+    gc = tuple(a - radius * c for a, c in zip(g, cross_c(spin, n), strict=True))
+    gcn = dot_c(gc, n)
     gct = tuple(c - gcn * m for c, m in zip(gc, n, strict=True))
     if rule == "constant":
         beta = beta0 + xp.zeros_like(gn)
     else:
         gt_ref = gct if rule == "walton" else tuple(a - gn * m for a, m in zip(g, n, strict=True))
-        gt_abs = xp.sqrt(_dot_c(gt_ref, gt_ref))
+        gt_abs = xp.sqrt(dot_c(gt_ref, gt_ref))
         beta = tangential_restitution(xp.abs(gn), gt_abs, e=e, beta0=beta0, mu=mu, q=q)
     eta = q * (1.0 + beta) / (2.0 * (1.0 + q))
     dv = tuple(-0.5 * (1.0 + e) * gn * m - eta * c for m, c in zip(n, gct, strict=True))
     k = eta / (q * radius)
-    dw = tuple(k * c for c in _cross_c(n, gct))
+    dw = tuple(k * c for c in cross_c(n, gct))
     return (
         tuple(a + b for a, b in zip(v1, dv, strict=True)),
         tuple(a - b for a, b in zip(v2, dv, strict=True)),

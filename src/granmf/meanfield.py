@@ -55,7 +55,7 @@ import optimistix as optx
 
 from ._jax import jax, jnp
 from .experiment import Cell
-from .models import _check_model, coefficient_kernel, collision_prefactor
+from .models import check_model, coefficient_kernel, collision_prefactor
 from .params import (
     CLOSE_PACKING,
     PAPER_MATERIAL,
@@ -381,7 +381,7 @@ def solve_temperatures(
     and an int ``saveat`` static).  With concrete inputs a solver failure raises
     :class:`ParameterError`; under tracing check ``result.success``.
     """
-    model = _check_model(model)
+    model = check_model(model)
     _check_solver_options(solver, rtol, atol, max_steps)
     check_range("t1", t1, 0.0, math.inf, lo_open=True, hi_open=True)
     check_range("drive", drive, 0.0, math.inf, hi_open=True)
@@ -495,7 +495,7 @@ def steady_state(
     non-dissipative material (``e = 1`` and ``beta0 = +-1``) has no steady state:
     :class:`ParameterError`.
     """
-    model = _check_model(model)
+    model = check_model(model)
     if method not in STEADY_METHODS:
         raise ParameterError("method", method, "{" + ", ".join(STEADY_METHODS) + "}")
     check_range("drive", drive, 0.0, math.inf, lo_open=True, hi_open=True)
@@ -602,7 +602,7 @@ def sweep(
     cannot finish (``max_steps``) raises :class:`ParameterError` unless ``strict=False``, in
     which case its entries are NaN and ``success`` is False.
     """
-    model = _check_model(model)
+    model = check_model(model)
     steady = t1 is None
     _check_solver_options(solver, rtol, atol, max_steps)
     _check_steady_tol(steady_tol, solver, rtol)

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _coefficients as _cf
-from .collision import _xp
+from .collision import array_namespace
 from .params import ParameterError, check_dim, check_packing, check_range
 
 __all__ = [
@@ -45,6 +45,7 @@ __all__ = [
     "PAPER_PARAMETERS",
     "PUBLISHED_TABLE2",
     "Coefficients",
+    "check_model",
     "coefficient_kernel",
     "coefficients",
     "collision_prefactor",
@@ -98,7 +99,7 @@ class _Math:
 
 
 def _namespace(*args):
-    xp = _xp(*args)
+    xp = array_namespace(*args)
     if xp is np and all(np.ndim(a) == 0 for a in args):
         return _Math
     return xp
@@ -168,7 +169,8 @@ def _kernel(model, dim, e, beta0, mu, q, rot_ratio):
     return _walton(xp, name, (e, beta0, q, kappa), (e, q, kappa), e, beta0, mu, q, scale)
 
 
-def _check_model(model):
+def check_model(model: str) -> str:
+    """``model`` if it is one of :data:`MODELS`, else :class:`~granmf.ParameterError`."""
     if model not in MODELS:
         raise ParameterError("model", model, "{" + ", ".join(MODELS) + "}")
     return model
@@ -182,7 +184,7 @@ def coefficient_kernel(model: str, dim: int = 2):
     (differentiable in all arguments; ``mu = inf`` is allowed).  ``rot_ratio = T_rot/T_tr``
     matters for models C and E only.  The coefficients are those of Eq. (1).
     """
-    _check_model(model)
+    check_model(model)
     dim = check_dim(dim)
 
     def kernel(e, beta0, mu, q, rot_ratio=0.0):
@@ -212,7 +214,7 @@ def coefficients(model, *, e, beta0, mu, q=0.5, dim=2, rot_ratio=None) -> Coeffi
     constant ``beta0``, ``mu = 0`` smooth).  ``rot_ratio = T_rot/T_tr`` (dimensionless) is
     required by models C and E, whose coefficients depend on it; ignored otherwise.
     """
-    _check_model(model)
+    check_model(model)
     dim = check_dim(dim)
     _check_material(e, beta0, mu, q)
     if model in SELF_CONSISTENT:
@@ -269,7 +271,7 @@ def _first_root(f, *, lo=1e-8, hi=1e12):
 
 
 def _prepare(model, e, beta0, mu, q, dim):
-    _check_model(model)
+    check_model(model)
     dim = check_dim(dim)
     _check_material(e, beta0, mu, q)
     e, beta0, mu, q = float(e), float(beta0), float(mu), float(q)
@@ -371,6 +373,6 @@ def collision_prefactor(phi, *, radius, mass, dim=2):
     check_range("radius", radius, 0.0, math.inf, lo_open=True, hi_open=True)
     check_range("mass", mass, 0.0, math.inf, lo_open=True, hi_open=True)
     g2 = pair_correlation(phi, dim=dim)
-    xp = _xp(phi, radius, mass)
+    xp = array_namespace(phi, radius, mass)
     pref = 8.0 if dim == 2 else 16.0
     return pref * phi * g2 / (radius * xp.sqrt(math.pi * mass))

@@ -35,7 +35,7 @@ Algorithm (Babovsky's disjoint pairing with a rigorous majorant; exact in expect
 
 Implementation (speed; see ``docs/dsmc.md``)
     Inside a jitted chunk the state is a tuple of component arrays (structure of arrays) and
-    the collision is :func:`granmf.collision._collide_components`, the component form that
+    the collision is :func:`granmf.collision.collide_components`, the component form that
     :func:`granmf.collide` itself uses; only the accepted pairs are gathered and collided
     (:func:`_collide_accepted`, exact); only the velocities are gathered for the
     acceptance test, the state keeps its storage order.  The random numbers of a step come from one
@@ -71,7 +71,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from .._jax import jax, jnp
-from ..collision import RULES, _collide_components, _cross_c, _dot_c, collide
+from ..collision import RULES, collide, collide_components, cross_c, dot_c
 from ..models import pair_correlation
 from ..params import Material, ParameterError, check_dim, check_packing, check_range
 from ._checkpoint import run_chunked
@@ -258,8 +258,8 @@ def _moments(x, gas):
 
 def _moments_c(c, gas):
     """:func:`_moments` of the component tuple ``c``, and ``max |v_i|^2``."""
-    v2 = _dot_c(c[: gas.dim], c[: gas.dim])
-    w2 = _dot_c(c[gas.dim :], c[gas.dim :])
+    v2 = dot_c(c[: gas.dim], c[: gas.dim])
+    w2 = dot_c(c[gas.dim :], c[gas.dim :])
     # one pass over the state: a variadic reduction of the five sums and the maximum
     zero = jnp.zeros((), v2.dtype)
     *sums, v2max = jax.lax.reduce(
@@ -344,7 +344,7 @@ def _sample_normals(g, u, dim, xp=jnp):
 
 def _normal_components(g, u, xp):
     """:func:`_sample_normals` on component tuples ``g`` (``d`` arrays) and ``u`` (``d - 1``)."""
-    gabs = xp.sqrt(_dot_c(g, g))
+    gabs = xp.sqrt(dot_c(g, g))
     pos = gabs > 0
     inv = xp.where(pos, 1.0 / xp.where(pos, gabs, 1.0), 0.0)
     ghat = tuple(a * inv for a in g)
@@ -357,7 +357,7 @@ def _normal_components(g, u, xp):
     ph = 2.0 * math.pi * u[1]
     rho = xp.sqrt(xp.maximum(1.0 - z * z, 0.0))
     m = (ghat[0] + rho * xp.cos(ph), ghat[1] + rho * xp.sin(ph), ghat[2] + z)
-    mn = xp.sqrt(_dot_c(m, m))
+    mn = xp.sqrt(dot_c(m, m))
     ok = mn > 1e-12
     inv = xp.where(ok, 1.0 / xp.where(ok, mn, 1.0), 0.0)
     return tuple(-xp.where(ok, a * inv, b) for a, b in zip(m, ghat, strict=True)), gabs
@@ -525,7 +525,7 @@ def _collide_accepted(c, accepted, order, seed, consts, gas: HomogeneousGas):
         y2 = tuple(a.at[i2].get(mode="fill", fill_value=0.0) for a in c)
         g = tuple(a - b for a, b in zip(y1[:dim], y2[:dim], strict=True))
         nrm, _ = _normal_components(g, _pair_uniforms(seed, k, h, dim)[1:], jnp)
-        v1, v2, w1, w2 = _collide_components(
+        v1, v2, w1, w2 = collide_components(
             y1[:dim], y2[:dim], y1[dim:], y2[dim:], nrm,
             e=consts["e"], beta0=consts["beta0"], mu=consts["mu"], q=consts["q"],
             radius=gas.radius, rule=gas.rule, xp=jnp,
@@ -561,7 +561,7 @@ def _step_components(c, v2max, key, consts, gas: HomogeneousGas):
     g = tuple(a[o1] - a[o2] for a in c[:dim])
     u = _pair_uniforms(seed, jnp.arange(h), h, dim)
     g_max = 2.0 * gas.majorant_factor * jnp.sqrt(v2max)
-    accepted = (u[0] * g_max) ** 2 < _dot_c(g, g)  # u < |g| / g_max
+    accepted = (u[0] * g_max) ** 2 < dot_c(g, g)  # u < |g| / g_max
     spin = tuple(a[o1] + a[o2] for a in c[dim:])  # (pre-collision, for the angles)
     c = _collide_accepted(c, accepted, order, seed, consts, gas)
     dt = (2 * h / n) / (consts["kappa"] * jnp.where(g_max > 0, g_max, jnp.inf))
@@ -579,9 +579,9 @@ def _step_components(c, v2max, key, consts, gas: HomogeneousGas):
     # impact angles of all candidate pairs (for the histograms of a chunk's last step only:
     # unused inside the scan, where XLA drops them); same words, hence the same normals
     nrm, gabs = _normal_components(g, u[1:], jnp)
-    gn = -_dot_c(g, nrm)
-    gc = tuple(a - gas.radius * b for a, b in zip(g, _cross_c(spin, nrm), strict=True))
-    gc_abs = jnp.sqrt(_dot_c(gc, gc))
+    gn = -dot_c(g, nrm)
+    gc = tuple(a - gas.radius * b for a, b in zip(g, cross_c(spin, nrm), strict=True))
+    gc_abs = jnp.sqrt(dot_c(gc, gc))
     gamma = jnp.arccos(jnp.clip(-gn / jnp.where(gc_abs > 0, gc_abs, 1.0), -1.0, 1.0))
     gamma12 = jnp.arccos(jnp.clip(-gn / jnp.where(gabs > 0, gabs, 1.0), -1.0, 1.0))
     return c, dt, accepted, gamma, gamma12
@@ -642,7 +642,7 @@ def _start(x):
     """The scan carry's state part of a state array: components and ``max |v|^2``."""
     c = _columns(x)
     dim = 2 if len(c) == 3 else 3
-    return c, jnp.max(_dot_c(c[:dim], c[:dim]), axis=-1)
+    return c, jnp.max(dot_c(c[:dim], c[:dim]), axis=-1)
 
 
 @partial(jax.jit, static_argnums=0)
