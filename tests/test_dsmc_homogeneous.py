@@ -18,6 +18,7 @@ import pytest
 
 from granmf import Material, ParameterError, fluxbalance, models
 from granmf.dsmc import homogeneous as hg
+from granmf.dsmc import rng
 from granmf.dsmc import run_chunked
 from granmf.meanfield import solve_temperatures
 from helpers import assert_statistically_close
@@ -390,10 +391,10 @@ def test_affine_order_is_the_cycle_walked_map(n):
     permutation; including multipliers whose cycles stay inside [n, p)."""
     from granmf._jax import jax, jnp
 
-    p = hg._next_prime(n)
+    p = rng.next_prime(n)
     for seed in range(40):
         words = jax.random.bits(jax.random.key(seed), (2,), dtype=jnp.uint64)
-        order = np.asarray(hg._pair_order(None, words, n, "affine"))
+        order = np.asarray(rng.pair_order(None, words, n, "affine"))
         a, b = 1 + int(words[0]) % (p - 1), int(words[1]) % p
         np.testing.assert_array_equal(order, _cycle_walked(a, b, p, n))
 
@@ -403,7 +404,7 @@ def test_popcount_ranks_equal_the_prefix_sum(h):
     from granmf._jax import jnp
 
     flags = np.random.default_rng(h).random(h) < 0.2
-    rank, count = hg._ranks(jnp.asarray(flags))
+    rank, count = rng.ranks(jnp.asarray(flags))
     np.testing.assert_array_equal(np.asarray(rank)[flags], np.cumsum(flags)[flags] - 1)
     assert int(count) == flags.sum()
 
@@ -413,8 +414,8 @@ def test_three_point_kicks_have_gaussian_moments():
     <x^4> = 3 (the Gaussian's); sample moments within 5 standard errors (2e6 kicks)."""
     from granmf._jax import jnp
 
-    words = hg._splitmix64(jnp.uint64(2024), jnp.arange(1_000_000))
-    x = np.concatenate([np.asarray(k) for k in hg._three_point([words], 2)])
+    words = rng.splitmix64(jnp.uint64(2024), jnp.arange(1_000_000))
+    x = np.concatenate([np.asarray(k) for k in rng.three_point([words], 2)])
     assert set(np.unique(x)) == {-math.sqrt(3), 0.0, math.sqrt(3)}
     for power, exact, var in ((1, 0.0, 1.0), (2, 1.0, 2.0), (3, 0.0, 15.0), (4, 3.0, 18.0)):
         # var: the variance of x^power under the law (E x^2k - (E x^k)^2)

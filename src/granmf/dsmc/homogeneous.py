@@ -40,8 +40,8 @@ Implementation (speed; see ``docs/dsmc.md``)
     (:func:`_collide_accepted`, exact); only the velocities are gathered for the
     acceptance test, the state keeps its storage order.  The random numbers of a step come from one
     threefry call (a 64-bit seed and the pairing) and a counter-based SplitMix64 stream
-    (:func:`_splitmix64`) evaluated inside the loops that use them; thermostat kicks from
-    the three-point law of weak order-2 schemes (:func:`_three_point`).
+    (:func:`splitmix64`) evaluated inside the loops that use them; thermostat kicks from
+    the three-point law of weak order-2 schemes (:func:`three_point`).
 
 Thermostat
     After the collisions of a step each velocity component receives an independent kick of
@@ -75,6 +75,7 @@ from ..collision import RULES, collide, collide_components, cross_c, dot_c
 from ..models import pair_correlation
 from ..params import Material, ParameterError, check_dim, check_packing, check_range
 from ._checkpoint import run_chunked
+from .rng import pair_order, pair_uniforms, ranks, splitmix64, three_point
 
 __all__ = [
     "DSMCResult",
@@ -322,14 +323,6 @@ def _as_key(key):
     return key
 
 
-def _next_prime(n: int) -> int:
-    """The smallest prime ``>= max(n, 2)``."""
-    p = max(int(n), 2)
-    while any(p % d == 0 for d in range(2, math.isqrt(p) + 1)):
-        p += 1
-    return p
-
-
 def _sample_normals(g, u, dim, xp=jnp):
     """Unit normals ``n`` with density ``Theta(-g.n) |g.n|`` given ``g`` (shape ``(P, d)``).
 
@@ -363,145 +356,11 @@ def _normal_components(g, u, xp):
     return tuple(-xp.where(ok, a * inv, b) for a, b in zip(m, ghat, strict=True)), gabs
 
 
-def _pair_order(key, words, n, pairing):
-    """Index array of the new storage order; positions ``(k, k + n//2)`` form the pairs.
-
-    ``"affine"``: ``y -> (a y + b) mod P`` with ``P >= n`` prime, ``a = 1 + words[0] mod
-    (P - 1)`` uniform in ``[1, P)`` and ``b = words[1] mod P`` in ``[0, P)`` (``words``: two
-    random uint64, modulo bias < P 2^-64), restricted to ``[0, n)`` by cycle walking
-    (re-apply until the image is ``< n``), a bijection of ``[0, n)``.  A prime modulus
-    matters: modulo an even ``n`` every multiplier is odd, so the partners of a pair
-    (previous positions ``y`` and ``y + a n/2 = y + n/2 mod n``) would be the same at every
-    step (with pairs ``(2k, 2k+1)``: always an even with an odd position, which conserves
-    the staggered spin sum -- observed in free cooling).  ``"random"``: a full permutation
-    from ``key``.
-    """
-    if pairing == "random":
-        return jax.random.permutation(jax.random.fold_in(key, 1), n)
-    p = _next_prime(n)
-    a = (1 + words[0] % jnp.uint64(p - 1)).astype(jnp.int64)
-    b = (words[1] % jnp.uint64(p)).astype(jnp.int64)
-    y = _affine_mod(a, b, p, jnp.arange(n, dtype=jnp.int32))
-    if p == n:
-        return y
-    # cycle walking touches only the k whose image t lies in [n, p): k = a^-1 (t - b) mod p
-    t = jnp.arange(n, p, dtype=jnp.int64)
-    k = (_inverse_mod(a, p) * (t - b)) % p  # k >= n: not in the domain, dropped below
-    z = jax.lax.while_loop(  # (a cycle inside [n, p) has no k < n: not walked)
-        lambda z: jnp.any(z >= n),
-        lambda z: jnp.where(z >= n, (a * z + b) % p, z),
-        jnp.where(k < n, t, 0),
-    )
-    return y.at[k].set(z.astype(y.dtype), mode="drop")
-
-
-def _affine_mod(a, b, p: int, k):
-    """``(a k + b) mod p`` for ``0 <= a, b < p`` and ``0 <= k < p`` (int32; int64 in the
-    exact-integer fallback for ``p^2 >= 2^53``).
-
-    In float64 while ``p^2 < 2^53`` (every intermediate an exact integer; the floor of the
-    rounded quotient is off by at most one, corrected): int64 division is not vectorised
-    on x86 and cost 0.3 ms per 10^5 elements.
-    """
-    if p * p >= 2**53:
-        return ((a * k.astype(jnp.int64) + b) % p).astype(jnp.int64)
-    x = a.astype(jnp.float64) * k.astype(jnp.float64) + b.astype(jnp.float64)
-    r = x - jnp.floor(x * (1.0 / p)) * p
-    r = jnp.where(r < 0, r + p, jnp.where(r >= p, r - p, r))
-    return r.astype(jnp.int32)
-
-
-def _inverse_mod(a, p: int):
-    """``a^-1 mod p`` (int64 scalar ``a``, ``p`` prime ``< 2^31``): ``a^(p-2)`` by squaring."""
-    result, base, e = jnp.int64(1), a % p, p - 2
-    while e:
-        if e & 1:
-            result = result * base % p
-        base = base * base % p
-        e >>= 1
-    return result
-
-
-#: SplitMix64 constants (Steele, Lea & Flood, OOPSLA 2014): the Weyl increment and the
-#: finaliser multipliers (Stafford's "Mix13").
-_GOLDEN, _MIX1, _MIX2 = 0x9E3779B97F4A7C15, 0xBF58476D1CE4E5B9, 0x94D049BB133111EB
-_LOW32 = 0xFFFFFFFF
-
-
-def _splitmix64(seed, k):
-    """Words ``k`` (a uint64 array of counters) of the SplitMix64 sequence of ``seed``.
-
-    A counter-based generator (word ``k`` is a bijective mix of ``seed + (k + 1) golden``),
-    so every word is computed independently, inside the loop that consumes it: about
-    1 ns per 64 bits on one core, against ~6 ns per 32 bits for threefry.  SplitMix64
-    passes BigCrush; each step takes a fresh 64-bit seed (threefry) from the run's
-    ``jax.random`` key, so the same key gives the same numbers.
-    """
-    z = seed + jnp.uint64(_GOLDEN) * (k.astype(jnp.uint64) + jnp.uint64(1))
-    z = (z ^ (z >> 30)) * jnp.uint64(_MIX1)
-    z = (z ^ (z >> 27)) * jnp.uint64(_MIX2)
-    return z ^ (z >> 31)
-
-
-def _pair_uniforms(seed, k, h: int, dim: int):
-    """The uniforms of the pairs ``k`` (int array, ``0 <= k < h``): the acceptance uniform
-    and the ``d - 1`` uniforms of the normal, from the words ``k`` (and ``h + k`` in 3D)."""
-    words = [_splitmix64(seed, k + j * h) for j in range(dim - 1)]
-    u = [_uniform32(words[0] >> 32), _uniform32(words[0] & _LOW32)]
-    return u + ([_uniform32(words[1] >> 32)] if dim == 3 else [])
-
-
-def _uniform32(bits):
-    """Uniforms in ``(0, 1)`` from 32 bits each (``bits < 2^32``): ``(k + 1/2) 2^-32``.
-
-    The 2^-32 granularity biases an acceptance probability by less than 1e-9.
-    """
-    return (bits.astype(jnp.uint32).astype(jnp.float64) + 0.5) * 2.0**-32
-
-
-#: ``round(2^32 / 6)``: a 32-bit uniform below it has probability 1/6 (to 1e-10).
-_SIXTH = round(2**32 / 6)
-
-
-def _three_point(words, count: int):
-    """``count`` arrays of thermostat kicks of unit variance, two per 64-bit word of ``words``.
-
-    The three-point law ``P(+-sqrt 3) = 1/6``, ``P(0) = 2/3`` of the simplified weak
-    order-2 schemes for stochastic differential equations (Kloeden & Platen, *Numerical
-    Solution of Stochastic Differential Equations*, 1992, Sec. 14.2): its moments equal the
-    Gaussian's up to the fifth (0, 1, 0, 3, 0), so a kick of variance ``H dt / m`` adds
-    the white-noise thermostat's variance and no fourth cumulant to the velocities; the
-    first difference is the sixth moment (9 against 15), an ``O(dt^3)`` effect.  From 32
-    bits each (the variance is ``1 + 8e-10``): no logarithm, no table.
-    """
-    out = []
-    for w in words:
-        for bits in ((w >> 32).astype(jnp.uint32), (w & _LOW32).astype(jnp.uint32)):
-            plus = (bits < _SIXTH).astype(jnp.float64)
-            minus = (bits >= 2**32 - _SIXTH).astype(jnp.float64)
-            out.append(math.sqrt(3.0) * (plus - minus))
-    return out[:count]
-
-
-def _ranks(accepted):
-    """Exclusive prefix count of the boolean array ``accepted`` (the slot of each True) and
-    the total: bits packed in 32-bit words, ranks by ``population_count`` and a prefix sum
-    over the words (three times faster than ``cumsum`` over the flags on XLA-CPU)."""
-    h = accepted.shape[-1]
-    shifts = jnp.arange(32, dtype=jnp.uint32)
-    words = jnp.pad(accepted, (0, (-h) % 32)).reshape(-1, 32).astype(jnp.uint32) << shifts
-    words = jnp.sum(words, axis=1, dtype=jnp.uint32)
-    counts = jax.lax.population_count(words).astype(jnp.int32)
-    before = jnp.cumsum(counts) - counts
-    below = jax.lax.population_count(words[:, None] & ((jnp.uint32(1) << shifts) - 1))
-    return (before[:, None] + below.astype(jnp.int32)).ravel()[:h], before[-1] + counts[-1]
-
-
 def _collide_accepted(c, accepted, order, seed, consts, gas: HomogeneousGas):
     """Collide the accepted pairs ``(order[k], order[k + N//2])`` of the component tuple
     ``c`` (exact).
 
-    The accepted pairs (about a fifth) are compacted: :func:`_ranks` gives each its slot and
+    The accepted pairs (about a fifth) are compacted: :func:`ranks` gives each its slot and
     one scatter writes the table of slots; batches of ``M = 256 + N/64`` slots gather their
     pairs, draw their normals from the same counter-based words as every other pair would
     use, collide them and scatter the results back.  A ``while_loop`` runs until every
@@ -511,7 +370,7 @@ def _collide_accepted(c, accepted, order, seed, consts, gas: HomogeneousGas):
     n, dim = c[0].shape[-1], gas.dim
     h = n // 2
     m = min(h, 256 + h // 32)
-    rank, count = _ranks(accepted)
+    rank, count = ranks(accepted)
     slots = jnp.full(h + m, n, jnp.int32)  # n: an empty slot
     slots = slots.at[jnp.where(accepted, rank, h + m)].set(
         jnp.arange(h, dtype=jnp.int32), mode="drop", unique_indices=True
@@ -524,7 +383,7 @@ def _collide_accepted(c, accepted, order, seed, consts, gas: HomogeneousGas):
         y1 = tuple(a.at[i1].get(mode="fill", fill_value=0.0) for a in c)
         y2 = tuple(a.at[i2].get(mode="fill", fill_value=0.0) for a in c)
         g = tuple(a - b for a, b in zip(y1[:dim], y2[:dim], strict=True))
-        nrm, _ = _normal_components(g, _pair_uniforms(seed, k, h, dim)[1:], jnp)
+        nrm, _ = _normal_components(g, pair_uniforms(seed, k, h, dim)[1:], jnp)
         v1, v2, w1, w2 = collide_components(
             y1[:dim], y2[:dim], y1[dim:], y2[dim:], nrm,
             e=consts["e"], beta0=consts["beta0"], mu=consts["mu"], q=consts["q"],
@@ -548,7 +407,7 @@ def _step_components(c, v2max, key, consts, gas: HomogeneousGas):
     ``|v_i - v_j|``.  ``gamma``/``gamma12`` are the impact angles (rad, between ``n`` and the
     contact / the translational relative velocity) of all candidate pairs, ``accepted`` their
     mask.  The pairs are the particles ``(order[k], order[k + N//2])`` of a fresh random
-    order (:func:`_pair_order`); the state keeps its storage order, only the velocities
+    order (:func:`pair_order`); the state keeps its storage order, only the velocities
     are gathered for the acceptance test and only the accepted pairs are collided
     (:func:`_collide_accepted`).
     """
@@ -556,10 +415,10 @@ def _step_components(c, v2max, key, consts, gas: HomogeneousGas):
     h = n // 2
     head = jax.random.bits(key, (3,), dtype=jnp.uint64)  # the step's only threefry call
     seed = head[0]
-    order = _pair_order(key, head[1:], n, gas.pairing)
+    order = pair_order(key, head[1:], n, gas.pairing)
     o1, o2 = order[:h], order[h : 2 * h]
     g = tuple(a[o1] - a[o2] for a in c[:dim])
-    u = _pair_uniforms(seed, jnp.arange(h), h, dim)
+    u = pair_uniforms(seed, jnp.arange(h), h, dim)
     g_max = 2.0 * gas.majorant_factor * jnp.sqrt(v2max)
     accepted = (u[0] * g_max) ** 2 < dot_c(g, g)  # u < |g| / g_max
     spin = tuple(a[o1] + a[o2] for a in c[dim:])  # (pre-collision, for the angles)
@@ -568,11 +427,10 @@ def _step_components(c, v2max, key, consts, gas: HomogeneousGas):
     if gas.drive > 0:
         # words [0, (d-1) h) served the pairs; the kicks take the next n (2D) or 2n (3D)
         kick_words = [
-            _splitmix64(seed, jnp.arange(n) + ((dim - 1) * h + k * n))
-            for k in range((dim + 1) // 2)
+            splitmix64(seed, jnp.arange(n) + ((dim - 1) * h + k * n)) for k in range((dim + 1) // 2)
         ]
         scale = math.sqrt(n / (n - 1)) * jnp.sqrt(consts["drive"] * dt / gas.mass)
-        v = tuple(a + k * scale for a, k in zip(c, _three_point(kick_words, dim), strict=False))
+        v = tuple(a + k * scale for a, k in zip(c, three_point(kick_words, dim), strict=False))
         # remove the total momentum (= the mean kick, up to rounding): each kick is
         # generated once, and the velocity mean is a cheap second pass
         c = tuple(a - jnp.mean(a) for a in v) + c[dim:]
