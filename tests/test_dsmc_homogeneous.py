@@ -18,8 +18,7 @@ import pytest
 
 from granmf import Material, ParameterError, fluxbalance, models
 from granmf.dsmc import homogeneous as hg
-from granmf.dsmc import rng
-from granmf.dsmc import run_chunked
+from granmf.dsmc import normals, rng, run_chunked
 from granmf.meanfield import solve_temperatures
 from helpers import assert_statistically_close
 
@@ -316,7 +315,7 @@ def test_normals_follow_the_collision_kernel(dim):
 
     rng = np.random.default_rng(5)
     g = rng.normal(size=(200_000, dim))
-    nrm, gabs = hg._sample_normals(g, rng.random((200_000, dim - 1)), dim, xp=np)
+    nrm, gabs = normals.sample_normals(g, rng.random((200_000, dim - 1)), dim, xp=np)
     np.testing.assert_allclose(np.linalg.norm(nrm, axis=1), 1.0, rtol=1e-12)
     cos = -np.sum(g * nrm, axis=1) / gabs
     assert np.all(cos > 0)

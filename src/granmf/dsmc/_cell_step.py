@@ -37,7 +37,7 @@ from .._jax import jax, jnp
 from ..collision import collide
 from ..models import pair_correlation
 from .cell import wall_collision
-from .homogeneous import _sample_normals  # the hard-disk normal density |g.n| (issue 5)
+from .normals import sample_normals  # the hard-disk normal density |g.n| (issue 5)
 
 #: quantities summed per y bin: count, vx^2, vy^2, w^2, |vy|, vx, vy
 N_BIN_FIELDS = 7
@@ -233,7 +233,7 @@ def _pair_collisions(x, y_rel, v, w, key, p, cfg):
     accept = first & (u < prob)
     # given acceptance, u / prob is uniform on [0, 1): reuse it for the impact parameter
     u_normal = jnp.clip(u / jnp.where(accept, prob, 1.0), 0.0, 1.0)
-    normal, _ = _sample_normals(g, u_normal[:, None], 2)
+    normal, _ = sample_normals(g, u_normal[:, None], 2)
     vi, vj, wi, wj = collide(
         v[i],
         v[j],

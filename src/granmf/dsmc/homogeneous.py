@@ -75,6 +75,7 @@ from ..collision import RULES, collide, collide_components, cross_c, dot_c
 from ..models import pair_correlation
 from ..params import Material, ParameterError, check_dim, check_packing, check_range
 from ._checkpoint import run_chunked
+from .normals import columns, normal_components, sample_normals
 from .rng import pair_order, pair_uniforms, ranks, splitmix64, three_point
 
 __all__ = [
@@ -247,14 +248,9 @@ def _split(x, dim):
     return v, w
 
 
-def _columns(x):
-    """The state array ``(..., N, d + r)`` as a tuple of its ``d + r`` component arrays."""
-    return tuple(x[..., k] for k in range(x.shape[-1]))
-
-
 def _moments(x, gas):
     """``{T_tr, T_rot, v4 = <|v|^4>, w4 = <|w|^4>, vw = <|v|^2 |w|^2>}`` of a state (SI)."""
-    return _moments_c(_columns(x), gas)[0]
+    return _moments_c(columns(x), gas)[0]
 
 
 def _moments_c(c, gas):
@@ -323,39 +319,6 @@ def _as_key(key):
     return key
 
 
-def _sample_normals(g, u, dim, xp=jnp):
-    """Unit normals ``n`` with density ``Theta(-g.n) |g.n|`` given ``g`` (shape ``(P, d)``).
-
-    2D: ``n = -cos(t) g_hat + sin(t) g_perp`` with ``sin(t) = 2u - 1`` (density ``cos(t)/2``
-    on ``|t| < pi/2``).  3D: ``n = -normalize(g_hat + s)`` with ``s`` uniform on the sphere
-    (Lambert's cosine law).  ``u`` holds 1 (2D) or 2 (3D) uniforms per pair; ``xp`` is
-    ``jax.numpy`` or ``numpy``.  Returns ``(n, |g|)``.
-    """
-    nrm, gabs = _normal_components(_columns(g), _columns(u[..., : dim - 1]), xp)
-    return xp.stack(nrm, axis=-1), gabs
-
-
-def _normal_components(g, u, xp):
-    """:func:`_sample_normals` on component tuples ``g`` (``d`` arrays) and ``u`` (``d - 1``)."""
-    gabs = xp.sqrt(dot_c(g, g))
-    pos = gabs > 0
-    inv = xp.where(pos, 1.0 / xp.where(pos, gabs, 1.0), 0.0)
-    ghat = tuple(a * inv for a in g)
-    ghat = (xp.where(pos, ghat[0], 1.0), *ghat[1:])  # g = 0: any unit vector
-    if len(g) == 2:
-        s = 2.0 * u[0] - 1.0
-        c = xp.sqrt(xp.maximum(1.0 - s * s, 0.0))
-        return (-c * ghat[0] - s * ghat[1], -c * ghat[1] + s * ghat[0]), gabs
-    z = 2.0 * u[0] - 1.0
-    ph = 2.0 * math.pi * u[1]
-    rho = xp.sqrt(xp.maximum(1.0 - z * z, 0.0))
-    m = (ghat[0] + rho * xp.cos(ph), ghat[1] + rho * xp.sin(ph), ghat[2] + z)
-    mn = xp.sqrt(dot_c(m, m))
-    ok = mn > 1e-12
-    inv = xp.where(ok, 1.0 / xp.where(ok, mn, 1.0), 0.0)
-    return tuple(-xp.where(ok, a * inv, b) for a, b in zip(m, ghat, strict=True)), gabs
-
-
 def _collide_accepted(c, accepted, order, seed, consts, gas: HomogeneousGas):
     """Collide the accepted pairs ``(order[k], order[k + N//2])`` of the component tuple
     ``c`` (exact).
@@ -383,7 +346,7 @@ def _collide_accepted(c, accepted, order, seed, consts, gas: HomogeneousGas):
         y1 = tuple(a.at[i1].get(mode="fill", fill_value=0.0) for a in c)
         y2 = tuple(a.at[i2].get(mode="fill", fill_value=0.0) for a in c)
         g = tuple(a - b for a, b in zip(y1[:dim], y2[:dim], strict=True))
-        nrm, _ = _normal_components(g, pair_uniforms(seed, k, h, dim)[1:], jnp)
+        nrm, _ = normal_components(g, pair_uniforms(seed, k, h, dim)[1:], jnp)
         v1, v2, w1, w2 = collide_components(
             y1[:dim], y2[:dim], y1[dim:], y2[dim:], nrm,
             e=consts["e"], beta0=consts["beta0"], mu=consts["mu"], q=consts["q"],
@@ -436,7 +399,7 @@ def _step_components(c, v2max, key, consts, gas: HomogeneousGas):
         c = tuple(a - jnp.mean(a) for a in v) + c[dim:]
     # impact angles of all candidate pairs (for the histograms of a chunk's last step only:
     # unused inside the scan, where XLA drops them); same words, hence the same normals
-    nrm, gabs = _normal_components(g, u[1:], jnp)
+    nrm, gabs = normal_components(g, u[1:], jnp)
     gn = -dot_c(g, nrm)
     gc = tuple(a - gas.radius * b for a, b in zip(g, cross_c(spin, nrm), strict=True))
     gc_abs = jnp.sqrt(dot_c(gc, gc))
@@ -498,7 +461,7 @@ def _advance(carry, consts, static):
 
 def _start(x):
     """The scan carry's state part of a state array: components and ``max |v|^2``."""
-    c = _columns(x)
+    c = columns(x)
     dim = 2 if len(c) == 3 else 3
     return c, jnp.max(dot_c(c[:dim], c[:dim]), axis=-1)
 
@@ -866,7 +829,7 @@ def _pair_sample(gas: HomogeneousGas, v, w, seed, pairs: int):
     rng = np.random.default_rng(seed)
     i = rng.integers(0, n, pairs)
     j = (i + rng.integers(1, n, pairs)) % n  # uniform partner j != i
-    nrm, gabs = _sample_normals(v[i] - v[j], rng.random((pairs, gas.dim - 1)), gas.dim, xp=np)
+    nrm, gabs = sample_normals(v[i] - v[j], rng.random((pairs, gas.dim - 1)), gas.dim, xp=np)
     m = gas.material
     kw = {"e": m.e, "beta0": m.beta0, "mu": m.mu, "q": m.q, "radius": gas.radius}
     return v, w, (i, j, nrm, gabs), kw
