@@ -64,18 +64,25 @@ M. Otto, A. Zippelius, Phys. Rev. E 70, 051313 (2004) (models A-E).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import partial
 
 import numpy as np
-from scipy.optimize import brentq
 
 from .._jax import jax, jnp
-from ..collision import RULES, collide, collide_components, cross_c, dot_c
-from ..models import pair_correlation
-from ..params import Material, ParameterError, check_dim, check_packing, check_range
+from ..collision import collide_components, cross_c, dot_c
+from ..params import Material, ParameterError, check_range
 from ._checkpoint import run_chunked
-from .normals import columns, normal_components, sample_normals
+from .diagnostics import balance_ratio, collision_rates
+from .gas import (
+    GasState,
+    HomogeneousGas,
+    as_key,
+    check_n,
+    enskog_collision_frequency,
+    init,
+)
+from .normals import columns, normal_components
 from .rng import pair_order, pair_uniforms, ranks, splitmix64, three_point
 
 __all__ = [
@@ -89,163 +96,6 @@ __all__ = [
     "run_homogeneous",
     "step",
 ]
-
-#: ``int dn Theta(-g.n) |g.n| / |g|`` over unit normals: 2 for disks, pi for spheres.
-_KERNEL_NORM = {2: 2.0, 3: math.pi}
-#: ``<|g|> / sqrt(T/m)`` for the Maxwellian relative velocity (variance 2T/m per component).
-_MEAN_REL_SPEED = {2: math.sqrt(math.pi), 3: 4.0 / math.sqrt(math.pi)}
-
-
-def _number_density(phi, radius, dim):
-    if dim == 2:
-        return phi / (math.pi * radius**2)
-    return phi / (4.0 / 3.0 * math.pi * radius**3)
-
-
-def _kappa(phi, radius, dim):
-    """``n sigma^(d-1) g2 k_d`` (m^-1): the collision frequency per unit relative speed."""
-    n = _number_density(phi, radius, dim)
-    return n * (2.0 * radius) ** (dim - 1) * pair_correlation(phi, dim=dim) * (_KERNEL_NORM[dim])
-
-
-def enskog_collision_frequency(T_tr, *, phi, radius, mass, dim: int = 2):
-    """Enskog collision frequency per particle of a Maxwellian gas (1/s).
-
-    ``nu = kappa <|g|>``: 2D ``2 n sigma g2 sqrt(pi T_tr/m)``, 3D
-    ``4 n sigma^2 g2 sqrt(pi T_tr/m)``; ``T_tr`` per degree of freedom (J), ``radius`` (m),
-    ``mass`` (kg).  In 2D this is the inverse Enskog time of the paper's Eq. (3),
-    :func:`granmf.fluxbalance.enskog_collision_frequency`, with the paper's ``<v>`` read as
-    the rms speed ``sqrt(2 T/m)`` (``docs/fluxbalance.md``; tested).
-    """
-    dim = check_dim(dim)
-    check_packing(phi, dim)
-    check_range("radius", radius, 0.0, math.inf, lo_open=True)
-    check_range("mass", mass, 0.0, math.inf, lo_open=True)
-    check_range("T_tr", T_tr, 0.0, math.inf)
-    return _kappa(phi, radius, dim) * _MEAN_REL_SPEED[dim] * np.sqrt(np.asarray(T_tr) / mass)
-
-
-@dataclass(frozen=True)
-class HomogeneousGas:
-    """Physical parameters of a homogeneous DSMC run (immutable).
-
-    Parameters
-    ----------
-    material:
-        :class:`granmf.Material` (``e``, ``beta0``, ``mu``, ``q``).
-    rule:
-        Tangential restitution rule of :func:`granmf.collide`: ``"constant"``,
-        ``"walton-translational"`` or ``"walton"``.
-    phi:
-        Packing (area/volume) fraction, entering ``g2`` and the number density.
-    radius, mass:
-        Particle radius ``a`` (m) and mass ``m`` (kg); default the paper's brass disks
-        (``sigma = 6 mm``, ``m = 4.6e-4 kg``).
-    drive:
-        ``H`` of Eq. (1) (J/s, ``>= 0``): ``d T_tr/dt`` supplied by the white-noise
-        thermostat; ``0`` is free cooling.
-    dim:
-        2 (disks) or 3 (spheres).
-    majorant_factor:
-        ``g_max`` multiplier ``>= 1``; values above 1 shorten the step (and lower the
-        acceptance) to check the time-splitting error of the thermostat.
-    pairing:
-        ``"affine"`` (default, a random affine permutation per step) or ``"random"`` (a full
-        random permutation per step).
-    """
-
-    material: Material
-    rule: str = "walton"
-    phi: float = 0.166
-    radius: float = 3.0e-3
-    mass: float = 4.6e-4
-    drive: float = 0.0
-    dim: int = 2
-    majorant_factor: float = 1.0
-    pairing: str = "affine"
-
-    def __post_init__(self):
-        if not isinstance(self.material, Material):
-            raise ParameterError("material", self.material, "a granmf.Material")
-        if self.rule not in RULES:
-            raise ParameterError("rule", self.rule, "{" + ", ".join(RULES) + "}")
-        check_dim(self.dim)
-        check_packing(self.phi, self.dim)
-        if self.phi == 0:  # no collisions: the DSMC time step is undefined
-            raise ParameterError("phi", self.phi, "(0, close packing) for a colliding gas")
-        check_range("radius", self.radius, 0.0, math.inf, lo_open=True)
-        check_range("mass", self.mass, 0.0, math.inf, lo_open=True)
-        check_range("drive", self.drive, 0.0, math.inf)
-        check_range("majorant_factor", self.majorant_factor, 1.0, math.inf)
-        if self.pairing not in ("affine", "random"):
-            raise ParameterError("pairing", self.pairing, "{affine, random}")
-
-    @property
-    def inertia(self) -> float:
-        """Moment of inertia ``I = q m a^2`` (kg m^2)."""
-        return self.material.q * self.mass * self.radius**2
-
-    @property
-    def kappa(self) -> float:
-        """Collision frequency per unit relative speed, ``n sigma^(d-1) g2 k_d`` (1/m)."""
-        return _kappa(self.phi, self.radius, self.dim)
-
-    def collision_frequency(self, T_tr):
-        """Maxwellian Enskog collision frequency per particle at ``T_tr`` (1/s)."""
-        return enskog_collision_frequency(
-            T_tr, phi=self.phi, radius=self.radius, mass=self.mass, dim=self.dim
-        )
-
-    def meanfield_params(self):
-        """The same gas as :class:`granmf.meanfield.MeanFieldParams` (for Eq. (1))."""
-        from ..meanfield import MeanFieldParams
-
-        return MeanFieldParams(self.material, self.phi, self.radius, self.mass, self.dim)
-
-    def steady_temperature_guess(self) -> float:
-        """Rough steady ``T_tr`` (J) of a driven gas, used as the default initial condition.
-
-        Energy balance ``H = (1 - r_e^2) nu(T) T / d`` of smooth particles with the effective
-        restitution ``r_e^2 = e^2 - q (1 - beta0^2) / (1 + 2q - beta0)`` of McNamara & Luding
-        (the paper's Eq. (14)).  Only a starting point: the run relaxes to the true state.
-        """
-        m = self.material
-        re2 = m.e**2 - m.q * (1.0 - m.beta0**2) / (1.0 + 2.0 * m.q - m.beta0)
-        loss = max(1.0 - re2, 1e-3)
-        nu1 = self.kappa * _MEAN_REL_SPEED[self.dim] / math.sqrt(self.mass)
-        return (self.drive * self.dim / (loss * nu1)) ** (2.0 / 3.0)
-
-
-@jax.tree_util.register_dataclass
-@dataclass(frozen=True)
-class GasState:
-    """State of the simulated gas (a JAX pytree).
-
-    ``x``: ``(N, d + r)`` array, each row a particle's velocity (m/s, ``d`` components)
-    followed by its angular velocity (rad/s, ``r`` = 1 in 2D, 3 in 3D), in a fixed storage
-    order (the pairing permutes indices, not the state).  ``key``: the ``jax.random`` key.
-    ``time``: physical time (s).
-    """
-
-    x: jax.Array
-    key: jax.Array
-    time: jax.Array = field(default_factory=lambda: jnp.zeros(()))
-
-    @property
-    def v(self):
-        """Translational velocities (m/s), shape ``(..., N, d)``."""
-        return _split(self.x, 2 if self.x.shape[-1] == 3 else 3)[0]
-
-    @property
-    def w(self):
-        """Angular velocities (rad/s): ``(..., N)`` in 2D, ``(..., N, 3)`` in 3D."""
-        return _split(self.x, 2 if self.x.shape[-1] == 3 else 3)[1]
-
-
-def _split(x, dim):
-    v = x[..., :dim]
-    w = x[..., dim] if dim == 2 else x[..., dim:]
-    return v, w
 
 
 def _moments(x, gas):
@@ -274,49 +124,6 @@ def _moments_c(c, gas):
         "vw": vw,
     }
     return moments, v2max
-
-
-def init(gas: HomogeneousGas, n: int, key, *, T_tr=None, T_rot=None) -> GasState:
-    """A Maxwellian initial state of ``n`` particles at exactly ``T_tr`` and ``T_rot`` (J).
-
-    Velocities and angular velocities are Gaussian, the total momentum is removed and both
-    temperatures are rescaled to the requested values.  Defaults: for a driven gas
-    ``T_tr = gas.steady_temperature_guess()``; for free cooling ``T_tr = 1e-5`` J (the order
-    of ``m (A omega)^2`` in the paper's cell); ``T_rot = T_tr``.  ``key`` is a ``jax.random``
-    key (or an int seed).
-    """
-    n = _check_n(n)
-    if T_tr is None:
-        T_tr = gas.steady_temperature_guess() if gas.drive > 0 else 1.0e-5
-    if T_rot is None:
-        T_rot = T_tr
-    check_range("T_tr", T_tr, 0.0, math.inf, lo_open=True)
-    check_range("T_rot", T_rot, 0.0, math.inf)
-    key = _as_key(key)
-    key, kv, kw = jax.random.split(key, 3)
-    d, r = gas.dim, (1 if gas.dim == 2 else 3)
-    v = jax.random.normal(kv, (n, d))
-    v = v - jnp.mean(v, axis=0)
-    w = jax.random.normal(kw, (n, r))
-    v = v * jnp.sqrt(T_tr * d / (gas.mass * jnp.mean(jnp.sum(v * v, axis=-1))))
-    w_scale = jnp.sqrt(T_rot * r / (gas.inertia * jnp.mean(jnp.sum(w * w, axis=-1))))
-    w = w * jnp.where(T_rot > 0, w_scale, 0.0)
-    return GasState(x=jnp.concatenate([v, w], axis=-1), key=key, time=jnp.zeros(()))
-
-
-def _check_n(n) -> int:
-    if isinstance(n, bool) or not float(n).is_integer():
-        raise ParameterError("n", n, "an integer >= 2")
-    n = int(n)
-    if n < 2:
-        raise ParameterError("n", n, "[2, inf) particles")
-    return n
-
-
-def _as_key(key):
-    if isinstance(key, (int, np.integer)):
-        return jax.random.key(int(key))
-    return key
 
 
 def _collide_accepted(c, accepted, order, seed, consts, gas: HomogeneousGas):
@@ -702,7 +509,7 @@ def run_homogeneous(
     Returns a :class:`DSMCResult`.  Ctrl-C stops after the last completed chunk and returns
     what was computed (``interrupted=True``), with the checkpoint saved.
     """
-    n = _check_n(n)
+    n = check_n(n)
     for name, value in (("steps", steps), ("replicas", replicas), ("chunk", chunk), ("bins", bins)):
         if isinstance(value, bool) or not float(value).is_integer() or value < 1:
             raise ParameterError(name, value, "an integer >= 1")
@@ -710,7 +517,7 @@ def run_homogeneous(
     chunk = min(chunk, steps)
     if steps % chunk:
         raise ParameterError("steps", steps, f"a multiple of chunk={chunk}")
-    key = _as_key(key)
+    key = as_key(key)
     keys = jax.random.split(key, replicas)
     states = [init(gas, n, k, T_tr=T_tr, T_rot=T_rot) for k in keys]
     state0 = {
@@ -763,105 +570,3 @@ def run_homogeneous(
     return DSMCResult(
         gas=gas, n=n, series=series, hists=hists, state=state, interrupted=res.interrupted
     )
-
-
-def balance_ratio(gas: HomogeneousGas, v, w, *, seed=0, pairs: int = 200_000, groups: int = 20):
-    """``T_tr/T_rot`` at which a velocity sample's collisions stop feeding the rotations.
-
-    The steady state of a driven gas has ``dT_rot/dt = 0``: the collision-weighted mean
-    rotational energy change ``<Delta E_rot>_c`` vanishes (Eq. (1), second line).  The mean
-    field evaluates it for independent Maxwellian ``v`` and ``w``, which gives
-    ``T_tr/T_rot = C/B'``; here it is evaluated exactly (Monte Carlo) on the given sample
-    ``v`` (``(N, d)``, m/s) and ``w`` (rad/s): pairs drawn uniformly, normals from the
-    collision kernel, each pair weighted by ``|g|``, the angular velocities scaled by
-    ``lam`` until ``<Delta E_rot>_c = 0``.  The result is ``T_tr / (lam^2 T_rot)``.
-
-    Applied to a DSMC state it must reproduce the DSMC ratio; applied to the same state
-    with ``w`` shuffled across particles (translation-rotation correlations removed) or to a
-    Gaussian sample, it separates the effects of the non-Gaussian shape (``a2``) and of the
-    correlations from the mean-field approximation.  Returns ``(ratio, stderr)``, the
-    standard error by the jackknife over ``groups`` groups of pairs (it covers the Monte
-    Carlo error of the pairs, not the sampling error of the state).  numpy; ``seed`` seeds it.
-    """
-    v, w, (i, j, nrm, gabs), kw = _pair_sample(gas, v, w, seed, pairs)
-    n, d = v.shape[0], gas.dim
-    T_tr = gas.mass * np.mean(np.sum(v * v, axis=-1)) / d
-    r = 1 if d == 2 else 3
-    T_rot = gas.inertia * np.mean(np.sum(np.reshape(w * w, (n, -1)), axis=-1)) / r
-
-    def collide_all(lam):
-        """Per-pair ``|g| Delta(w1^2 + w2^2)`` with the angular velocities scaled by ``lam``."""
-        w1, w2 = lam * w[i], lam * w[j]
-        _, _, w1n, w2n = collide(v[i], v[j], w1, w2, nrm, rule=gas.rule, **kw)
-        return gabs * np.reshape(w1n**2 + w2n**2 - w1**2 - w2**2, (pairs, -1)).sum(axis=-1)
-
-    group = np.arange(pairs) % groups
-
-    def f(loglam):
-        return float(np.sum(collide_all(math.exp(loglam))))
-
-    if f(-8.0) <= 0 or f(8.0) >= 0:
-        raise ParameterError("w", "sample", "a state whose rotation balance has a root")
-    root = brentq(f, -8.0, 8.0, xtol=1e-12)
-    # jackknife: per-group productions on a fine grid around the root (0.5 % spacing in lam,
-    # linear interpolation error < 1e-5), each leave-one-out root interpolated on it
-    grid = root + np.linspace(-0.2, 0.2, 81)
-    per_group = np.array([np.bincount(group, collide_all(math.exp(x)), groups) for x in grid])
-    loo = []
-    for k in range(groups):
-        prod = per_group.sum(axis=1) - per_group[:, k]
-        i = np.flatnonzero(np.diff(np.sign(prod)) < 0)
-        if i.size == 0:
-            raise ParameterError("pairs", pairs, "more pairs (the jackknife lost the root)")
-        i = i[0]
-        loo.append(grid[i] + (grid[i + 1] - grid[i]) * prod[i] / (prod[i] - prod[i + 1]))
-    loo = T_tr / (np.exp(2.0 * np.array(loo)) * T_rot)
-    err = math.sqrt((groups - 1) / groups * np.sum((loo - loo.mean()) ** 2))
-    return T_tr / (math.exp(2.0 * root) * T_rot), err
-
-
-def _pair_sample(gas: HomogeneousGas, v, w, seed, pairs: int):
-    """``v``, ``w`` as float arrays, ``pairs`` uniform pairs ``i != j`` of the sample with
-    normals from the collision kernel ``(i, j, n, |g|)``, and the collision keywords."""
-    v = np.asarray(v, float)
-    w = np.asarray(w, float)
-    n = _check_n(v.shape[0])
-    rng = np.random.default_rng(seed)
-    i = rng.integers(0, n, pairs)
-    j = (i + rng.integers(1, n, pairs)) % n  # uniform partner j != i
-    nrm, gabs = sample_normals(v[i] - v[j], rng.random((pairs, gas.dim - 1)), gas.dim, xp=np)
-    m = gas.material
-    kw = {"e": m.e, "beta0": m.beta0, "mu": m.mu, "q": m.q, "radius": gas.radius}
-    return v, w, (i, j, nrm, gabs), kw
-
-
-def collision_rates(gas: HomogeneousGas, v, w, *, seed=0, pairs: int = 200_000) -> dict:
-    """Collisional ``dT_tr/dt`` and ``dT_rot/dt`` (J/s) of a velocity sample, exactly.
-
-    The Enskog-Boltzmann collision integral of the homogeneous gas evaluated on the sample
-    ``v`` (``(N, d)``, m/s), ``w`` (rad/s) by Monte Carlo: pairs drawn uniformly, normals
-    from the kernel, ``dT/dt = (2/f) (kappa/2) <|g| Delta E_pair>`` (``f`` = ``d`` or the
-    rotational degrees of freedom).  No Maxwellian and no decorrelation is assumed: on
-    independent Gaussian ``v``, ``w`` it is the mean field's collision term of Eq. (1)
-    (``G (-A T_tr^{3/2} + B T_tr^{1/2} T_rot)`` and ``k G (B' T_tr^{3/2} - C T_tr^{1/2}
-    T_rot)``); on a DSMC state, the difference from it is the effect of the actual shape and
-    correlations of the distribution.  Returns ``{"T_tr": (rate, stderr), "T_rot": (rate,
-    stderr)}``, the standard errors over the pairs (not the sampling error of the state).
-    numpy; ``seed`` seeds the pairs.
-    """
-    v, w, (i, j, nrm, gabs), kw = _pair_sample(gas, v, w, seed, pairs)
-    v1, v2, w1, w2 = collide(v[i], v[j], w[i], w[j], nrm, rule=gas.rule, **kw)
-
-    def energy(a):
-        return np.reshape(a * a, (pairs, -1)).sum(axis=-1)
-
-    r = 1 if gas.dim == 2 else 3
-    out = {}
-    for name, dof, scale, new, old in (
-        ("T_tr", gas.dim, gas.mass, (v1, v2), (v[i], v[j])),
-        ("T_rot", r, gas.inertia, (w1, w2), (w[i], w[j])),
-    ):
-        change = 0.5 * scale * (energy(new[0]) + energy(new[1]) - energy(old[0]) - energy(old[1]))
-        per_pair = gas.kappa / dof * gabs * change
-        out[name] = (float(per_pair.mean()), float(per_pair.std(ddof=1) / math.sqrt(pairs)))
-    return out

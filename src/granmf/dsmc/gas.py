@@ -1,0 +1,232 @@
+"""Parameters and state of the homogeneous DSMC: :class:`HomogeneousGas`, :class:`GasState`,
+:func:`init`, and the Enskog collision frequency of a Maxwellian gas.
+
+Units SI: velocities m/s, angular velocities rad/s, temperatures J per degree of freedom
+(``docs/conventions.md``), time s.  The collision frequency per unit relative speed is
+``kappa = n sigma^(d-1) g2(phi) k_d`` (``k_d`` = 2 in 2D, pi in 3D);
+:func:`enskog_collision_frequency` is ``kappa <|g|>`` of a Maxwellian, the inverse Enskog time
+of the paper's Eq. (3) in 2D.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._jax import jax, jnp
+from ..collision import RULES
+from ..models import pair_correlation
+from ..params import Material, ParameterError, check_dim, check_packing, check_range
+
+__all__ = [
+    "GasState",
+    "HomogeneousGas",
+    "as_key",
+    "check_n",
+    "enskog_collision_frequency",
+    "init",
+]
+
+
+#: ``int dn Theta(-g.n) |g.n| / |g|`` over unit normals: 2 for disks, pi for spheres.
+_KERNEL_NORM = {2: 2.0, 3: math.pi}
+
+#: ``<|g|> / sqrt(T/m)`` for the Maxwellian relative velocity (variance 2T/m per component).
+_MEAN_REL_SPEED = {2: math.sqrt(math.pi), 3: 4.0 / math.sqrt(math.pi)}
+
+
+def _number_density(phi, radius, dim):
+    if dim == 2:
+        return phi / (math.pi * radius**2)
+    return phi / (4.0 / 3.0 * math.pi * radius**3)
+
+
+def _kappa(phi, radius, dim):
+    """``n sigma^(d-1) g2 k_d`` (m^-1): the collision frequency per unit relative speed."""
+    n = _number_density(phi, radius, dim)
+    return n * (2.0 * radius) ** (dim - 1) * pair_correlation(phi, dim=dim) * (_KERNEL_NORM[dim])
+
+
+def enskog_collision_frequency(T_tr, *, phi, radius, mass, dim: int = 2):
+    """Enskog collision frequency per particle of a Maxwellian gas (1/s).
+
+    ``nu = kappa <|g|>``: 2D ``2 n sigma g2 sqrt(pi T_tr/m)``, 3D
+    ``4 n sigma^2 g2 sqrt(pi T_tr/m)``; ``T_tr`` per degree of freedom (J), ``radius`` (m),
+    ``mass`` (kg).  In 2D this is the inverse Enskog time of the paper's Eq. (3),
+    :func:`granmf.fluxbalance.enskog_collision_frequency`, with the paper's ``<v>`` read as
+    the rms speed ``sqrt(2 T/m)`` (``docs/fluxbalance.md``; tested).
+    """
+    dim = check_dim(dim)
+    check_packing(phi, dim)
+    check_range("radius", radius, 0.0, math.inf, lo_open=True)
+    check_range("mass", mass, 0.0, math.inf, lo_open=True)
+    check_range("T_tr", T_tr, 0.0, math.inf)
+    return _kappa(phi, radius, dim) * _MEAN_REL_SPEED[dim] * np.sqrt(np.asarray(T_tr) / mass)
+
+
+@dataclass(frozen=True)
+class HomogeneousGas:
+    """Physical parameters of a homogeneous DSMC run (immutable).
+
+    Parameters
+    ----------
+    material:
+        :class:`granmf.Material` (``e``, ``beta0``, ``mu``, ``q``).
+    rule:
+        Tangential restitution rule of :func:`granmf.collide`: ``"constant"``,
+        ``"walton-translational"`` or ``"walton"``.
+    phi:
+        Packing (area/volume) fraction, entering ``g2`` and the number density.
+    radius, mass:
+        Particle radius ``a`` (m) and mass ``m`` (kg); default the paper's brass disks
+        (``sigma = 6 mm``, ``m = 4.6e-4 kg``).
+    drive:
+        ``H`` of Eq. (1) (J/s, ``>= 0``): ``d T_tr/dt`` supplied by the white-noise
+        thermostat; ``0`` is free cooling.
+    dim:
+        2 (disks) or 3 (spheres).
+    majorant_factor:
+        ``g_max`` multiplier ``>= 1``; values above 1 shorten the step (and lower the
+        acceptance) to check the time-splitting error of the thermostat.
+    pairing:
+        ``"affine"`` (default, a random affine permutation per step) or ``"random"`` (a full
+        random permutation per step).
+    """
+
+    material: Material
+    rule: str = "walton"
+    phi: float = 0.166
+    radius: float = 3.0e-3
+    mass: float = 4.6e-4
+    drive: float = 0.0
+    dim: int = 2
+    majorant_factor: float = 1.0
+    pairing: str = "affine"
+
+    def __post_init__(self):
+        if not isinstance(self.material, Material):
+            raise ParameterError("material", self.material, "a granmf.Material")
+        if self.rule not in RULES:
+            raise ParameterError("rule", self.rule, "{" + ", ".join(RULES) + "}")
+        check_dim(self.dim)
+        check_packing(self.phi, self.dim)
+        if self.phi == 0:  # no collisions: the DSMC time step is undefined
+            raise ParameterError("phi", self.phi, "(0, close packing) for a colliding gas")
+        check_range("radius", self.radius, 0.0, math.inf, lo_open=True)
+        check_range("mass", self.mass, 0.0, math.inf, lo_open=True)
+        check_range("drive", self.drive, 0.0, math.inf)
+        check_range("majorant_factor", self.majorant_factor, 1.0, math.inf)
+        if self.pairing not in ("affine", "random"):
+            raise ParameterError("pairing", self.pairing, "{affine, random}")
+
+    @property
+    def inertia(self) -> float:
+        """Moment of inertia ``I = q m a^2`` (kg m^2)."""
+        return self.material.q * self.mass * self.radius**2
+
+    @property
+    def kappa(self) -> float:
+        """Collision frequency per unit relative speed, ``n sigma^(d-1) g2 k_d`` (1/m)."""
+        return _kappa(self.phi, self.radius, self.dim)
+
+    def collision_frequency(self, T_tr):
+        """Maxwellian Enskog collision frequency per particle at ``T_tr`` (1/s)."""
+        return enskog_collision_frequency(
+            T_tr, phi=self.phi, radius=self.radius, mass=self.mass, dim=self.dim
+        )
+
+    def meanfield_params(self):
+        """The same gas as :class:`granmf.meanfield.MeanFieldParams` (for Eq. (1))."""
+        from ..meanfield import MeanFieldParams
+
+        return MeanFieldParams(self.material, self.phi, self.radius, self.mass, self.dim)
+
+    def steady_temperature_guess(self) -> float:
+        """Rough steady ``T_tr`` (J) of a driven gas, used as the default initial condition.
+
+        Energy balance ``H = (1 - r_e^2) nu(T) T / d`` of smooth particles with the effective
+        restitution ``r_e^2 = e^2 - q (1 - beta0^2) / (1 + 2q - beta0)`` of McNamara & Luding
+        (the paper's Eq. (14)).  Only a starting point: the run relaxes to the true state.
+        """
+        m = self.material
+        re2 = m.e**2 - m.q * (1.0 - m.beta0**2) / (1.0 + 2.0 * m.q - m.beta0)
+        loss = max(1.0 - re2, 1e-3)
+        nu1 = self.kappa * _MEAN_REL_SPEED[self.dim] / math.sqrt(self.mass)
+        return (self.drive * self.dim / (loss * nu1)) ** (2.0 / 3.0)
+
+
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class GasState:
+    """State of the simulated gas (a JAX pytree).
+
+    ``x``: ``(N, d + r)`` array, each row a particle's velocity (m/s, ``d`` components)
+    followed by its angular velocity (rad/s, ``r`` = 1 in 2D, 3 in 3D), in a fixed storage
+    order (the pairing permutes indices, not the state).  ``key``: the ``jax.random`` key.
+    ``time``: physical time (s).
+    """
+
+    x: jax.Array
+    key: jax.Array
+    time: jax.Array = field(default_factory=lambda: jnp.zeros(()))
+
+    @property
+    def v(self):
+        """Translational velocities (m/s), shape ``(..., N, d)``."""
+        return _split(self.x, 2 if self.x.shape[-1] == 3 else 3)[0]
+
+    @property
+    def w(self):
+        """Angular velocities (rad/s): ``(..., N)`` in 2D, ``(..., N, 3)`` in 3D."""
+        return _split(self.x, 2 if self.x.shape[-1] == 3 else 3)[1]
+
+
+def _split(x, dim):
+    v = x[..., :dim]
+    w = x[..., dim] if dim == 2 else x[..., dim:]
+    return v, w
+
+
+def init(gas: HomogeneousGas, n: int, key, *, T_tr=None, T_rot=None) -> GasState:
+    """A Maxwellian initial state of ``n`` particles at exactly ``T_tr`` and ``T_rot`` (J).
+
+    Velocities and angular velocities are Gaussian, the total momentum is removed and both
+    temperatures are rescaled to the requested values.  Defaults: for a driven gas
+    ``T_tr = gas.steady_temperature_guess()``; for free cooling ``T_tr = 1e-5`` J (the order
+    of ``m (A omega)^2`` in the paper's cell); ``T_rot = T_tr``.  ``key`` is a ``jax.random``
+    key (or an int seed).
+    """
+    n = check_n(n)
+    if T_tr is None:
+        T_tr = gas.steady_temperature_guess() if gas.drive > 0 else 1.0e-5
+    if T_rot is None:
+        T_rot = T_tr
+    check_range("T_tr", T_tr, 0.0, math.inf, lo_open=True)
+    check_range("T_rot", T_rot, 0.0, math.inf)
+    key = as_key(key)
+    key, kv, kw = jax.random.split(key, 3)
+    d, r = gas.dim, (1 if gas.dim == 2 else 3)
+    v = jax.random.normal(kv, (n, d))
+    v = v - jnp.mean(v, axis=0)
+    w = jax.random.normal(kw, (n, r))
+    v = v * jnp.sqrt(T_tr * d / (gas.mass * jnp.mean(jnp.sum(v * v, axis=-1))))
+    w_scale = jnp.sqrt(T_rot * r / (gas.inertia * jnp.mean(jnp.sum(w * w, axis=-1))))
+    w = w * jnp.where(T_rot > 0, w_scale, 0.0)
+    return GasState(x=jnp.concatenate([v, w], axis=-1), key=key, time=jnp.zeros(()))
+
+
+def check_n(n) -> int:
+    if isinstance(n, bool) or not float(n).is_integer():
+        raise ParameterError("n", n, "an integer >= 2")
+    n = int(n)
+    if n < 2:
+        raise ParameterError("n", n, "[2, inf) particles")
+    return n
+
+
+def as_key(key):
+    if isinstance(key, (int, np.integer)):
+        return jax.random.key(int(key))
+    return key
