@@ -64,14 +64,13 @@ M. Otto, A. Zippelius, Phys. Rev. E 70, 051313 (2004) (models A-E).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from functools import partial
 
 import numpy as np
 
 from .._jax import jax, jnp
 from ..collision import collide_components, cross_c, dot_c
-from ..params import Material, ParameterError, check_range
+from ..params import Material, ParameterError
 from ._checkpoint import run_chunked
 from .diagnostics import balance_ratio, collision_rates
 from .gas import (
@@ -82,6 +81,7 @@ from .gas import (
     enskog_collision_frequency,
     init,
 )
+from .homogeneous_result import HIST_RANGE, HISTS, SERIES, DSMCResult
 from .normals import columns, normal_components
 from .rng import pair_order, pair_uniforms, ranks, splitmix64, three_point
 
@@ -280,10 +280,6 @@ def _jit_step(static, consts, state):
     return GasState(x=jnp.stack(c, axis=-1), key=key, time=time), record
 
 
-#: Histogram ranges: velocity components and angular velocities in thermal units.
-_HIST_RANGE = 5.0
-
-
 def _histograms(c, accepted, gamma, gamma12, gas: HomogeneousGas, bins: int):
     """Counts of ``v_i / sqrt(T_tr/m)``, ``w / sqrt(T_rot/I)`` (``c`` the component tuple)
     and of the accepted impact angles ``gamma``, ``gamma12`` (``bins`` bins on ``[-5, 5]``
@@ -292,7 +288,7 @@ def _histograms(c, accepted, gamma, gamma12, gas: HomogeneousGas, bins: int):
     T_tr, T_rot = mom["T_tr"], mom["T_rot"]
     vs = jnp.stack(c[: gas.dim]).ravel() / jnp.sqrt(T_tr / gas.mass)
     ws = jnp.stack(c[gas.dim :]).ravel() / jnp.sqrt(jnp.where(T_rot > 0, T_rot, 1.0) / gas.inertia)
-    r = (-_HIST_RANGE, _HIST_RANGE)
+    r = (-HIST_RANGE, HIST_RANGE)
     weights = accepted.astype(float)
     ang = (0.5 * math.pi, math.pi)
     return {
@@ -330,139 +326,6 @@ def _jit_chunk(static, consts, x, key, time, steps, bins):
     if x.shape[0] == 1:
         return jax.tree_util.tree_map(lambda a: a[None], f(x[0], key[0], time[0]))
     return jax.vmap(f)(x, key, time)
-
-
-_SERIES = ("time", "dt", "collisions", "T_tr", "T_rot", "v4", "w4", "vw")
-_HISTS = ("hist_v", "hist_w", "hist_gamma", "hist_gamma12")
-
-
-@dataclass(frozen=True)
-class DSMCResult:
-    """Output of :func:`run_homogeneous`: per-step time series, histograms and the final state.
-
-    Series (shape ``(steps, replicas)``): ``time`` (s, end of step), ``dt`` (s),
-    ``collisions`` (accepted pairs), ``T_tr``, ``T_rot`` (J), ``v4`` = ``<|v|^4>``,
-    ``w4`` = ``<|w|^4>``, ``vw`` = ``<|v|^2 |w|^2>``.
-
-    Histograms (counts summed over chunks and replicas): ``hist_v`` (velocity components in
-    units of ``sqrt(T_tr/m)``) and ``hist_w`` (angular velocities in units of
-    ``sqrt(T_rot/I)``) on ``edges_v``; ``hist_gamma`` and ``hist_gamma12`` (impact angle, rad,
-    between ``n`` and the contact / the translational relative velocity, of the accepted
-    collisions of each chunk's last step) on ``edges_gamma``.
-
-    ``state``: the final :class:`GasState` (replica axis first).  ``interrupted``: True if
-    stopped by Ctrl-C (the series then hold the completed chunks).
-    """
-
-    gas: HomogeneousGas
-    n: int
-    series: dict
-    hists: dict
-    state: GasState
-    interrupted: bool = False
-
-    def __getattr__(self, name):
-        if name in _SERIES:
-            return self.series[name]
-        if name in _HISTS:
-            return self.hists[name]
-        raise AttributeError(name)
-
-    @property
-    def steps(self) -> int:
-        """Number of completed steps."""
-        return self.series["dt"].shape[0]
-
-    @property
-    def edges_v(self):
-        bins = self.hists["hist_v"].shape[-1]
-        return np.linspace(-_HIST_RANGE, _HIST_RANGE, bins + 1)
-
-    @property
-    def edges_gamma(self):
-        bins = self.hists["hist_gamma"].shape[-1]
-        return np.linspace(0.5 * math.pi, math.pi, bins + 1)
-
-    def acceptance(self) -> float:
-        """Fraction of candidate pairs accepted."""
-        return float(
-            self.series["collisions"].sum()
-            / (self.steps * self.series["dt"].shape[1] * (self.n // 2))
-        )
-
-    def _batches(self, discard: float, batches: int):
-        """Time-weighted batch means ``{name: (replicas * batches,)}`` over the retained
-        steps (the first fraction ``discard`` of the steps dropped as transient)."""
-        check_range("discard", discard, 0.0, 1.0, hi_open=True)
-        if isinstance(batches, bool) or int(batches) < 2:
-            raise ParameterError("batches", batches, "an integer >= 2")
-        start = int(discard * self.steps)
-        keep = (self.steps - start) // batches * batches
-        if keep < batches:
-            raise ParameterError("discard", discard, f"a value leaving >= {batches} steps")
-        sl = slice(start, start + keep)
-
-        def b(a):
-            return a[sl].reshape(batches, keep // batches, -1)
-
-        dt = b(self.series["dt"])
-        tsum = dt.sum(axis=1)
-        means = {
-            k: (b(self.series[k]) * dt).sum(axis=1) / tsum
-            for k in ("T_tr", "T_rot", "v4", "w4", "vw")
-        }
-        means["rate"] = 2.0 * b(self.series["collisions"]).sum(axis=1) / (self.n * tsum)
-        return {k: v.ravel() for k, v in means.items()}
-
-    def steady(self, *, discard: float = 0.5, batches: int = 20) -> dict:
-        """Steady-state averages with standard errors (batch means; replicas pooled).
-
-        Returns ``{name: (mean, stderr)}`` for ``T_tr``, ``T_rot`` (J), ``ratio`` =
-        ``T_tr/T_rot``, ``collision_rate`` (collisions per particle per second), ``nu_enskog``
-        (the Maxwellian Enskog frequency at the measured ``T_tr``), ``a2`` and ``a2_rot``
-        (Sonine coefficients of the velocity and angular-velocity distributions:
-        ``a2 = d/(d+2) <v^4>/<v^2>^2 - 1``, ``a2_rot = r/(r+2) <w^4>/<w^2>^2 - 1``) and
-        ``corr_vw = <v^2 w^2>/(<v^2><w^2>) - 1`` (translation-rotation correlation; the mean
-        field assumes 0).
-        The time-weighted means discard the first fraction ``discard`` of the steps.
-        """
-        m = self._batches(discard, batches)
-        d, r = self.gas.dim, (1 if self.gas.dim == 2 else 3)
-        v2 = m["T_tr"] * d / self.gas.mass
-        w2 = m["T_rot"] * r / self.gas.inertia
-        values = {
-            "T_tr": m["T_tr"],
-            "T_rot": m["T_rot"],
-            "ratio": m["T_tr"] / m["T_rot"],
-            "collision_rate": m["rate"],
-            "nu_enskog": self.gas.collision_frequency(m["T_tr"]),
-            "a2": d / (d + 2.0) * m["v4"] / v2**2 - 1.0,
-            "a2_rot": r / (r + 2.0) * m["w4"] / w2**2 - 1.0,
-            "corr_vw": m["vw"] / (v2 * w2) - 1.0,
-        }
-        return {
-            k: (float(np.mean(v)), float(np.std(v, ddof=1) / math.sqrt(v.size)))
-            for k, v in values.items()
-        }
-
-    def summary(self, *, discard: float = 0.5, batches: int = 20) -> dict:
-        """JSON-ready summary: ``ratio``, ``ratio_err``, ``T_tr``, ``T_rot``, ``collisions``,
-        ``collision_rate`` (per particle, 1/s), ``a2`` (steady averages for a driven gas; for
-        free cooling the final temperatures and the ratio of the last batch)."""
-        s = self.steady(discard=discard, batches=batches)
-        out = {
-            "ratio": s["ratio"][0],
-            "ratio_err": s["ratio"][1],
-            "T_tr": s["T_tr"][0],
-            "T_rot": s["T_rot"][0],
-            "collisions": int(self.series["collisions"].sum()),
-            "collision_rate": s["collision_rate"][0],
-            "a2": s["a2"][0],
-        }
-        if self.gas.drive == 0:
-            out["T_tr"] = float(self.series["T_tr"][-1].mean())
-            out["T_rot"] = float(self.series["T_rot"][-1].mean())
-        return out
 
 
 def run_homogeneous(
@@ -531,7 +394,7 @@ def run_homogeneous(
         x, k, t, series, hists = _jit_chunk(
             static, consts, state["x"], state["key"], state["time"], chunk, bins
         )
-        out = {**{s: series[s].T for s in _SERIES}, **{h: hists[h].sum(axis=0) for h in _HISTS}}
+        out = {**{s: series[s].T for s in SERIES}, **{h: hists[h].sum(axis=0) for h in HISTS}}
         return {"x": x, "key": k, "time": t}, out
 
     meta = {
@@ -561,11 +424,11 @@ def run_homogeneous(
         },
     )
     if res.completed == 0:
-        series = {s: np.zeros((0, replicas)) for s in _SERIES}
-        hists = {h: np.zeros(bins) for h in _HISTS}
+        series = {s: np.zeros((0, replicas)) for s in SERIES}
+        hists = {h: np.zeros(bins) for h in HISTS}
     else:
-        series = {s: res.outputs[s].reshape(-1, replicas) for s in _SERIES}
-        hists = {h: res.outputs[h].sum(axis=0) for h in _HISTS}
+        series = {s: res.outputs[s].reshape(-1, replicas) for s in SERIES}
+        hists = {h: res.outputs[h].sum(axis=0) for h in HISTS}
     state = GasState(x=res.state["x"], key=res.state["key"], time=res.state["time"])
     return DSMCResult(
         gas=gas, n=n, series=series, hists=hists, state=state, interrupted=res.interrupted
