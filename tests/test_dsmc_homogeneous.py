@@ -18,7 +18,7 @@ import pytest
 
 from granmf import Material, ParameterError, fluxbalance, models
 from granmf.dsmc import homogeneous as hg
-from granmf.dsmc import normals, rng, run_chunked
+from granmf.dsmc import kernel, normals, rng, run_chunked
 from granmf.meanfield import solve_temperatures
 from helpers import assert_statistically_close
 
@@ -362,7 +362,9 @@ def test_driven_gas_keeps_zero_momentum_and_histograms_are_thermal():
 def test_step_and_init_pair():
     gas = hg.HomogeneousGas(PAPER, rule="walton", drive=H)
     state = hg.init(gas, 64, 0, T_tr=1e-5, T_rot=2e-6)
-    assert float(hg._moments(state.x, gas)["T_tr"]) == pytest.approx(1e-5, rel=1e-12)
+    assert float(kernel.moments(state.x, gas.kernel_params())["T_tr"]) == pytest.approx(
+        1e-5, rel=1e-12
+    )
     new, info = hg.step(gas, state)
     assert float(new.time) == pytest.approx(float(info["dt"])) and float(info["dt"]) > 0
     again, _info2 = hg.step(gas, state)
@@ -428,11 +430,11 @@ def test_single_replica_is_not_vmapped_but_identical():
 
     gas = hg.HomogeneousGas(PAPER, rule="walton", drive=H)
     state = hg.init(gas, 500, 3)
-    static, consts = hg._static(gas), hg._consts(gas)
+    par = gas.kernel_params()
     x = jnp.stack([state.x, state.x])
     key = jnp.stack([state.key, state.key])
-    both = hg._jit_chunk(static, consts, x, key, jnp.zeros(2), 7, 10)
-    one = hg._jit_chunk(static, consts, x[:1], key[:1], jnp.zeros(1), 7, 10)
+    both = hg._jit_chunk(par, x, key, jnp.zeros(2), 7, 10)
+    one = hg._jit_chunk(par, x[:1], key[:1], jnp.zeros(1), 7, 10)
     x2, key2, *rest2 = both
     x1, key1, *rest1 = one
     assert np.array_equal(jax.random.key_data(key2[1]), jax.random.key_data(key1[0]))

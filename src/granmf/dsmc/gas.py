@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import equinox as eqx
 import numpy as np
 
 from .._jax import jax, jnp
@@ -21,6 +22,7 @@ from ..models import pair_correlation
 from ..params import Material, ParameterError, check_dim, check_packing, check_range
 
 __all__ = [
+    "GasParams",
     "GasState",
     "HomogeneousGas",
     "as_key",
@@ -137,6 +139,27 @@ class HomogeneousGas:
             T_tr, phi=self.phi, radius=self.radius, mass=self.mass, dim=self.dim
         )
 
+    def kernel_params(self) -> GasParams:
+        """The kernel's parameters: the numbers as float64 arrays, the shapes, rule and
+        constants of the compiled step as static fields."""
+        m = self.material
+        return GasParams(
+            rule=self.rule,
+            dim=self.dim,
+            pairing=self.pairing,
+            driven=self.drive > 0,
+            majorant_factor=self.majorant_factor,
+            radius=self.radius,
+            mass=self.mass,
+            inertia=self.inertia,
+            e=jnp.asarray(m.e, float),
+            beta0=jnp.asarray(m.beta0, float),
+            mu=jnp.asarray(m.mu, float),
+            q=jnp.asarray(m.q, float),
+            kappa=jnp.asarray(self.kappa, float),
+            drive=jnp.asarray(self.drive, float),
+        )
+
     def meanfield_params(self):
         """The same gas as :class:`granmf.meanfield.MeanFieldParams` (for Eq. (1))."""
         from ..meanfield import MeanFieldParams
@@ -155,6 +178,32 @@ class HomogeneousGas:
         loss = max(1.0 - re2, 1e-3)
         nu1 = self.kappa * _MEAN_REL_SPEED[self.dim] / math.sqrt(self.mass)
         return (self.drive * self.dim / (loss * nu1)) ** (2.0 / 3.0)
+
+
+class GasParams(eqx.Module):
+    """Parameters of the compiled DSMC step (a pytree; build it with
+    :meth:`HomogeneousGas.kernel_params`).
+
+    Static (part of the compiled program): ``rule``, ``dim``, ``pairing``, ``driven``
+    (``drive > 0``), ``majorant_factor``, ``radius`` (m), ``mass`` (kg), ``inertia``
+    (kg m^2).  Arrays (traced, float64): ``e``, ``beta0``, ``mu``, ``q``, ``kappa`` (1/m),
+    ``drive`` (``H``, J/s).
+    """
+
+    rule: str = eqx.field(static=True)
+    dim: int = eqx.field(static=True)
+    pairing: str = eqx.field(static=True)
+    driven: bool = eqx.field(static=True)
+    majorant_factor: float = eqx.field(static=True)
+    radius: float = eqx.field(static=True)
+    mass: float = eqx.field(static=True)
+    inertia: float = eqx.field(static=True)
+    e: jax.Array
+    beta0: jax.Array
+    mu: jax.Array
+    q: jax.Array
+    kappa: jax.Array
+    drive: jax.Array
 
 
 @jax.tree_util.register_dataclass

@@ -69,11 +69,11 @@ from functools import partial
 import numpy as np
 
 from .._jax import jax, jnp
-from ..collision import collide_components, cross_c, dot_c
-from ..params import Material, ParameterError
+from ..params import ParameterError
 from ._checkpoint import run_chunked
 from .diagnostics import balance_ratio, collision_rates
 from .gas import (
+    GasParams,
     GasState,
     HomogeneousGas,
     as_key,
@@ -82,8 +82,7 @@ from .gas import (
     init,
 )
 from .homogeneous_result import HIST_RANGE, HISTS, SERIES, DSMCResult
-from .normals import columns, normal_components
-from .rng import pair_order, pair_uniforms, ranks, splitmix64, three_point
+from .kernel import advance, moments_c, start, step
 
 __all__ = [
     "DSMCResult",
@@ -98,196 +97,14 @@ __all__ = [
 ]
 
 
-def _moments(x, gas):
-    """``{T_tr, T_rot, v4 = <|v|^4>, w4 = <|w|^4>, vw = <|v|^2 |w|^2>}`` of a state (SI)."""
-    return _moments_c(columns(x), gas)[0]
-
-
-def _moments_c(c, gas):
-    """:func:`_moments` of the component tuple ``c``, and ``max |v_i|^2``."""
-    v2 = dot_c(c[: gas.dim], c[: gas.dim])
-    w2 = dot_c(c[gas.dim :], c[gas.dim :])
-    # one pass over the state: a variadic reduction of the five sums and the maximum
-    zero = jnp.zeros((), v2.dtype)
-    *sums, v2max = jax.lax.reduce(
-        (v2, w2, v2 * v2, w2 * w2, v2 * w2, v2),
-        (zero,) * 5 + (jnp.asarray(-jnp.inf, v2.dtype),),
-        lambda a, b: (*(x + y for x, y in zip(a[:5], b[:5], strict=True)), jnp.maximum(a[5], b[5])),
-        (v2.ndim - 1,),
-    )
-    v2m, w2m, v4, w4, vw = (x / v2.shape[-1] for x in sums)
-    moments = {
-        "T_tr": gas.mass * v2m / gas.dim,
-        "T_rot": gas.inertia * w2m / (1 if gas.dim == 2 else 3),
-        "v4": v4,
-        "w4": w4,
-        "vw": vw,
-    }
-    return moments, v2max
-
-
-def _collide_accepted(c, accepted, order, seed, consts, gas: HomogeneousGas):
-    """Collide the accepted pairs ``(order[k], order[k + N//2])`` of the component tuple
-    ``c`` (exact).
-
-    The accepted pairs (about a fifth) are compacted: :func:`ranks` gives each its slot and
-    one scatter writes the table of slots; batches of ``M = 256 + N/64`` slots gather their
-    pairs, draw their normals from the same counter-based words as every other pair would
-    use, collide them and scatter the results back.  A ``while_loop`` runs until every
-    accepted pair is done, so no collision is ever dropped; the unused slots of the last
-    batch point out of range (gathered as zeros, scatter dropped).
-    """
-    n, dim = c[0].shape[-1], gas.dim
-    h = n // 2
-    m = min(h, 256 + h // 32)
-    rank, count = ranks(accepted)
-    slots = jnp.full(h + m, n, jnp.int32)  # n: an empty slot
-    slots = slots.at[jnp.where(accepted, rank, h + m)].set(
-        jnp.arange(h, dtype=jnp.int32), mode="drop", unique_indices=True
-    )
-
-    def batch(state):
-        c, start = state
-        k = jax.lax.dynamic_slice(slots, (start,), (m,))
-        i1, i2 = (order.at[j].get(mode="fill", fill_value=n) for j in (k, k + h))
-        y1 = tuple(a.at[i1].get(mode="fill", fill_value=0.0) for a in c)
-        y2 = tuple(a.at[i2].get(mode="fill", fill_value=0.0) for a in c)
-        g = tuple(a - b for a, b in zip(y1[:dim], y2[:dim], strict=True))
-        nrm, _ = normal_components(g, pair_uniforms(seed, k, h, dim)[1:], jnp)
-        v1, v2, w1, w2 = collide_components(
-            y1[:dim], y2[:dim], y1[dim:], y2[dim:], nrm,
-            e=consts["e"], beta0=consts["beta0"], mu=consts["mu"], q=consts["q"],
-            radius=gas.radius, rule=gas.rule, xp=jnp,
-        )  # fmt: skip
-        c = tuple(
-            a.at[i1].set(p, mode="drop").at[i2].set(q, mode="drop")
-            for a, p, q in zip(c, v1 + w1, v2 + w2, strict=True)
-        )
-        return c, start + m
-
-    c, _ = jax.lax.while_loop(lambda s: s[1] < count, batch, (c, jnp.int32(0)))
-    return c
-
-
-def _step_components(c, v2max, key, consts, gas: HomogeneousGas):
-    """One DSMC step on the component tuple ``c``; returns ``(c, dt, accepted, gamma,
-    gamma12)``.
-
-    ``v2max = max |v_i|^2`` gives the majorant ``g_max = 2 sqrt(v2max)`` of every
-    ``|v_i - v_j|``.  ``gamma``/``gamma12`` are the impact angles (rad, between ``n`` and the
-    contact / the translational relative velocity) of all candidate pairs, ``accepted`` their
-    mask.  The pairs are the particles ``(order[k], order[k + N//2])`` of a fresh random
-    order (:func:`pair_order`); the state keeps its storage order, only the velocities
-    are gathered for the acceptance test and only the accepted pairs are collided
-    (:func:`_collide_accepted`).
-    """
-    n, dim = c[0].shape[-1], gas.dim
-    h = n // 2
-    head = jax.random.bits(key, (3,), dtype=jnp.uint64)  # the step's only threefry call
-    seed = head[0]
-    order = pair_order(key, head[1:], n, gas.pairing)
-    o1, o2 = order[:h], order[h : 2 * h]
-    g = tuple(a[o1] - a[o2] for a in c[:dim])
-    u = pair_uniforms(seed, jnp.arange(h), h, dim)
-    g_max = 2.0 * gas.majorant_factor * jnp.sqrt(v2max)
-    accepted = (u[0] * g_max) ** 2 < dot_c(g, g)  # u < |g| / g_max
-    spin = tuple(a[o1] + a[o2] for a in c[dim:])  # (pre-collision, for the angles)
-    c = _collide_accepted(c, accepted, order, seed, consts, gas)
-    dt = (2 * h / n) / (consts["kappa"] * jnp.where(g_max > 0, g_max, jnp.inf))
-    if gas.drive > 0:
-        # words [0, (d-1) h) served the pairs; the kicks take the next n (2D) or 2n (3D)
-        kick_words = [
-            splitmix64(seed, jnp.arange(n) + ((dim - 1) * h + k * n)) for k in range((dim + 1) // 2)
-        ]
-        scale = math.sqrt(n / (n - 1)) * jnp.sqrt(consts["drive"] * dt / gas.mass)
-        v = tuple(a + k * scale for a, k in zip(c, three_point(kick_words, dim), strict=False))
-        # remove the total momentum (= the mean kick, up to rounding): each kick is
-        # generated once, and the velocity mean is a cheap second pass
-        c = tuple(a - jnp.mean(a) for a in v) + c[dim:]
-    # impact angles of all candidate pairs (for the histograms of a chunk's last step only:
-    # unused inside the scan, where XLA drops them); same words, hence the same normals
-    nrm, gabs = normal_components(g, u[1:], jnp)
-    gn = -dot_c(g, nrm)
-    gc = tuple(a - gas.radius * b for a, b in zip(g, cross_c(spin, nrm), strict=True))
-    gc_abs = jnp.sqrt(dot_c(gc, gc))
-    gamma = jnp.arccos(jnp.clip(-gn / jnp.where(gc_abs > 0, gc_abs, 1.0), -1.0, 1.0))
-    gamma12 = jnp.arccos(jnp.clip(-gn / jnp.where(gabs > 0, gabs, 1.0), -1.0, 1.0))
-    return c, dt, accepted, gamma, gamma12
-
-
-def _consts(gas: HomogeneousGas):
-    m = gas.material
-    return {
-        "e": jnp.asarray(m.e, float),
-        "beta0": jnp.asarray(m.beta0, float),
-        "mu": jnp.asarray(m.mu, float),
-        "q": jnp.asarray(m.q, float),
-        "kappa": jnp.asarray(gas.kappa, float),
-        "drive": jnp.asarray(gas.drive, float),
-    }
-
-
-def step(gas: HomogeneousGas, state: GasState):
-    """Advance ``state`` by one DSMC step (see the module docstring).
-
-    Returns ``(state, info)`` with ``info`` a dict: ``dt`` (s), ``collisions`` (accepted pairs),
-    ``time`` (s), ``T_tr``, ``T_rot`` (J), ``v4`` = ``<|v|^4>``, ``w4`` = ``<|w|^4>`` after
-    the step.  Jitted; the same key gives the same numbers.
-    """
-    return _jit_step(_static(gas), _consts(gas), state)
-
-
-def _static(gas: HomogeneousGas) -> HomogeneousGas:
-    """``gas`` with the traced parameters set to fixed placeholders, as the static (hashable)
-    jit argument."""
-    return HomogeneousGas(
-        material=Material(e=0.5, beta0=0.0, mu=math.inf, q=gas.material.q),
-        rule=gas.rule,
-        phi=0.1,
-        radius=gas.radius,
-        mass=gas.mass,
-        drive=1.0 if gas.drive > 0 else 0.0,
-        dim=gas.dim,
-        majorant_factor=gas.majorant_factor,
-        pairing=gas.pairing,
-    )
-
-
-def _advance(carry, consts, static):
-    """One step of the scan carry ``(c, key, time, v2max)`` (``c`` the component tuple,
-    ``v2max = max |v|^2``): the new carry, the step's record (``dt``, ``collisions``,
-    ``time`` and the :func:`_moments`) and the ``(accepted, gamma, gamma12)`` of its
-    candidate pairs."""
-    c, key, time, v2max = carry
-    key, sub = jax.random.split(key)
-    c, dt, accepted, gamma, gamma12 = _step_components(c, v2max, sub, consts, static)
-    moments, v2max = _moments_c(c, static)
-    record = {"dt": dt, "collisions": jnp.sum(accepted), "time": time + dt, **moments}
-    return (c, key, time + dt, v2max), record, (accepted, gamma, gamma12)
-
-
-def _start(x):
-    """The scan carry's state part of a state array: components and ``max |v|^2``."""
-    c = columns(x)
-    dim = 2 if len(c) == 3 else 3
-    return c, jnp.max(dot_c(c[:dim], c[:dim]), axis=-1)
-
-
-@partial(jax.jit, static_argnums=0)
-def _jit_step(static, consts, state):
-    c, v2max = _start(state.x)
-    (c, key, time, _), record, _ = _advance((c, state.key, state.time, v2max), consts, static)
-    return GasState(x=jnp.stack(c, axis=-1), key=key, time=time), record
-
-
-def _histograms(c, accepted, gamma, gamma12, gas: HomogeneousGas, bins: int):
+def _histograms(c, accepted, gamma, gamma12, par: GasParams, bins: int):
     """Counts of ``v_i / sqrt(T_tr/m)``, ``w / sqrt(T_rot/I)`` (``c`` the component tuple)
     and of the accepted impact angles ``gamma``, ``gamma12`` (``bins`` bins on ``[-5, 5]``
     and ``[pi/2, pi]``)."""
-    mom = _moments_c(c, gas)[0]
+    mom = moments_c(c, par)[0]
     T_tr, T_rot = mom["T_tr"], mom["T_rot"]
-    vs = jnp.stack(c[: gas.dim]).ravel() / jnp.sqrt(T_tr / gas.mass)
-    ws = jnp.stack(c[gas.dim :]).ravel() / jnp.sqrt(jnp.where(T_rot > 0, T_rot, 1.0) / gas.inertia)
+    vs = jnp.stack(c[: par.dim]).ravel() / jnp.sqrt(T_tr / par.mass)
+    ws = jnp.stack(c[par.dim :]).ravel() / jnp.sqrt(jnp.where(T_rot > 0, T_rot, 1.0) / par.inertia)
     r = (-HIST_RANGE, HIST_RANGE)
     weights = accepted.astype(float)
     ang = (0.5 * math.pi, math.pi)
@@ -299,30 +116,30 @@ def _histograms(c, accepted, gamma, gamma12, gas: HomogeneousGas, bins: int):
     }
 
 
-def _chunk(static, consts, x, key, time, *, steps: int, bins: int):
+def _chunk(par: GasParams, x, key, time, *, steps: int, bins: int):
     """``steps`` DSMC steps of one gas: the per-step records and the end-of-chunk histograms
     (impact angles of the chunk's last step).  Inside the chunk the state is a tuple of
     component arrays (structure of arrays)."""
 
     def body(carry, _):
-        carry, record, _ = _advance(carry, consts, static)
+        carry, record, _ = advance(carry, par)
         return carry, record
 
-    c, v2max = _start(x)
+    c, v2max = start(x)
     carry, series = jax.lax.scan(body, (c, key, time, v2max), None, length=steps - 1)
-    (c, key, time, _), last, pair_info = _advance(carry, consts, static)
+    (c, key, time, _), last, pair_info = advance(carry, par)
     series = {k: jnp.concatenate([series[k], last[k][None]]) for k in series}
-    return jnp.stack(c, axis=-1), key, time, series, _histograms(c, *pair_info, static, bins)
+    return jnp.stack(c, axis=-1), key, time, series, _histograms(c, *pair_info, par, bins)
 
 
-@partial(jax.jit, static_argnums=(0, 5, 6))
-def _jit_chunk(static, consts, x, key, time, steps, bins):
+@partial(jax.jit, static_argnums=(4, 5))
+def _jit_chunk(par: GasParams, x, key, time, steps, bins):
     """The chunk of every replica (vmapped over the leading axis of ``x``, ``key``, ``time``).
 
     A single replica is not vmapped: a vmapped ``while_loop`` (the collision batches)
     selects between the old and the new carry -- the whole state -- at every iteration.
     """
-    f = partial(_chunk, static, consts, steps=steps, bins=bins)
+    f = partial(_chunk, par, steps=steps, bins=bins)
     if x.shape[0] == 1:
         return jax.tree_util.tree_map(lambda a: a[None], f(x[0], key[0], time[0]))
     return jax.vmap(f)(x, key, time)
@@ -383,19 +200,17 @@ def run_homogeneous(
     key = as_key(key)
     keys = jax.random.split(key, replicas)
     states = [init(gas, n, k, T_tr=T_tr, T_rot=T_rot) for k in keys]
-    state0 = {
-        "x": jnp.stack([s.x for s in states]),
-        "key": jnp.stack([s.key for s in states]),
-        "time": jnp.zeros(replicas),
-    }
-    static, consts = _static(gas), _consts(gas)
+    state0 = GasState(
+        x=jnp.stack([s.x for s in states]),
+        key=jnp.stack([s.key for s in states]),
+        time=jnp.zeros(replicas),
+    )
+    par = gas.kernel_params()
 
     def step_chunk(state, i):
-        x, k, t, series, hists = _jit_chunk(
-            static, consts, state["x"], state["key"], state["time"], chunk, bins
-        )
+        x, k, t, series, hists = _jit_chunk(par, state.x, state.key, state.time, chunk, bins)
         out = {**{s: series[s].T for s in SERIES}, **{h: hists[h].sum(axis=0) for h in HISTS}}
-        return {"x": x, "key": k, "time": t}, out
+        return GasState(x=x, key=k, time=t), out
 
     meta = {
         "gas": repr(gas),
@@ -429,7 +244,6 @@ def run_homogeneous(
     else:
         series = {s: res.outputs[s].reshape(-1, replicas) for s in SERIES}
         hists = {h: res.outputs[h].sum(axis=0) for h in HISTS}
-    state = GasState(x=res.state["x"], key=res.state["key"], time=res.state["time"])
     return DSMCResult(
-        gas=gas, n=n, series=series, hists=hists, state=state, interrupted=res.interrupted
+        gas=gas, n=n, series=series, hists=hists, state=res.state, interrupted=res.interrupted
     )
