@@ -35,7 +35,7 @@ _LAZY = {
     "run_homogeneous": "dsmc.homogeneous",
     "VibratedCellResult": "dsmc.cell",
     "run_vibrated_cell": "dsmc.cell",
-    "wall_collision": "dsmc.cell",
+    "wall_collision": "walls",
     "Cell": "experiment",
     "FluxBalanceFit": "fluxbalance",
     "FluxBalancePrediction": "fluxbalance",

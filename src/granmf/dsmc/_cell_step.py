@@ -36,7 +36,7 @@ import math
 from .._jax import jax, jnp
 from ..collision import collide
 from ..models import pair_correlation
-from .cell import wall_collision
+from ..walls import wall_collision
 from .normals import sample_normals  # the hard-disk normal density |g.n| (issue 5)
 
 #: quantities summed per y bin: count, vx^2, vy^2, w^2, |vy|, vx, vy
@@ -52,7 +52,7 @@ def _kinetic(v, w, p):
 
 
 def _wall_kw(p, wall_rule):
-    """Keyword arguments of :func:`granmf.dsmc.cell.wall_collision` for the wall rule."""
+    """Keyword arguments of :func:`granmf.walls.wall_collision` for the wall rule."""
     if wall_rule == "smooth":
         return {"restitution": p["alpha"]}
     return {"restitution": p["alpha"], "beta0": p["wall_beta0"], "mu": p["wall_mu"], "rough": True}

@@ -52,6 +52,7 @@ import numpy as np
 from ..collision import RULES
 from ..models import pair_correlation
 from ..params import ParameterError, check_range
+from ..walls import wall_collision
 
 __all__ = [
     "WALL_RULES",
@@ -68,46 +69,6 @@ __all__ = [
 WALL_RULES = ("smooth", "rough")
 #: Normalisations of the profiles for the crossing-point rule of H_H.
 CROSSING_NORMS = ("max", "minmax")
-
-
-def wall_collision(
-    v, w, wall_velocity, normal, *, restitution, beta0=-1.0, mu=0.0, q=0.5, radius, rough=False
-):
-    """Velocities of a disk after hitting a wall of infinite mass.
-
-    Parameters
-    ----------
-    v, w:
-        Disk velocity (m/s, shape ``(..., 2)``) and angular velocity (rad/s, shape ``(...)``).
-    wall_velocity:
-        Wall velocity ``V`` (m/s, shape ``(..., 2)``).
-    normal:
-        Unit normal of the wall pointing into the gas (``(..., 2)``).
-    restitution:
-        Normal restitution ``alpha``: ``v_n' - V_n = -alpha (v_n - V_n)``.
-    beta0, mu:
-        Tangential restitution and friction of a rough wall (Walton's rule); ignored when
-        ``rough=False`` (smooth wall: ``v_t`` and ``w`` unchanged).
-    q, radius:
-        Moment-of-inertia factor and disk radius ``a`` (m).
-
-    Returns ``(v', w')``.  JAX arrays in, JAX arrays out (jit/vmap-friendly); numpy otherwise.
-    The wall is the disk's mirror image ``(2V - v, w)`` in an equal-mass collision of
-    :func:`granmf.collide`, which reproduces the impulse of an infinite-mass wall exactly.
-    """
-    from ..collision import collide
-
-    check_range("restitution", restitution, 0.0, 1.0)
-    check_range("radius", radius, 0.0, math.inf, lo_open=True)
-    if rough:
-        check_range("beta0", beta0, -1.0, 1.0)
-        check_range("mu", mu, 0.0, math.inf, allow_inf=True)
-        kw = {"beta0": beta0, "mu": mu, "rule": "walton"}
-    else:
-        kw = {"beta0": -1.0, "mu": 0.0, "rule": "constant"}
-    v_mirror = 2.0 * wall_velocity - v
-    v1, _, w1, _ = collide(v, v_mirror, w, w, normal, e=restitution, q=q, radius=radius, **kw)
-    return v1, w1
 
 
 # --------------------------------------------------------------------------- analysis helpers
