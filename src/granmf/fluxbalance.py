@@ -30,15 +30,37 @@ enters the dissipation only through ``T = (T_x + T_y)/2``; ``g_2`` is Henderson'
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from .dissipation import (
+    ColdZone,
+    anisotropic_dissipated_flux,
+    cold_zone,
+    contact_g2,
+    dissipated_flux,
+    effective_restitution,
+    energy_loss_per_collision,
+    enskog_collision_frequency,
+    loss_factor,
+)
 from .experiment import TABLE1, Cell
-from .models import pair_correlation
-from .params import CLOSE_PACKING, ParameterError, check_finite, check_range
+from .params import ParameterError
+from .wallflux import (
+    WALL_MODELS,
+    check_n_hot,
+    check_wall_model,
+    injected_flux,
+    maxwellian,
+    positive,
+    reduced_wall_flux,
+    velocity_moments,
+    wall_energy_change,
+    wall_flux_density,
+    wall_injected_flux,
+)
 
 __all__ = [
     "FIT_PARAMETERS",
@@ -56,6 +78,7 @@ __all__ = [
     "energy_loss_per_collision",
     "enskog_collision_frequency",
     "fit_flux_balance",
+    "flux_balance_check",
     "injected_flux",
     "maxwellian",
     "predict",
@@ -69,398 +92,23 @@ __all__ = [
 #: Free parameters :func:`fit_flux_balance` understands.
 FIT_PARAMETERS = ("n_hot", "hot_layer", "wall_restitution")
 
-_G2_AT = ("cold", "nominal")
-
-
-# --------------------------------------------------------------------------- validation
-def _positive(name, value):
-    value = np.asarray(value, dtype=float)
-    check_range(name, value, 0.0, math.inf, lo_open=True, hi_open=True)
-    return value
-
-
-def _check_n_hot(cell: Cell, n_hot):
-    return float(check_range("n_hot", n_hot, 0.0, cell.n_particles / 2))
-
-
-def _hot_density(n_hot, hot_layer, printed):
-    """``N_H/H_H`` (1/m), or the paper's ``N_H/(2 H_H)`` when ``printed``."""
-    check_range("n_hot", n_hot, 0.0, math.inf, hi_open=True)
-    return n_hot / _positive("hot_layer", hot_layer) / (2 if printed else 1)
-
-
-# --------------------------------------------------------------------------- the two zones
-@dataclass(frozen=True)
-class ColdZone:
-    """The cold bulk of a cell: ``n_particles`` = N_C = N - 2 N_H, ``height`` = H_C =
-    d_v - 2 H_H (m), ``area`` = S_C = H_C d_h (m^2), ``number_density`` = N_C / S_C (1/m^2)
-    and ``area_fraction`` = N_C pi sigma^2 / (4 S_C)."""
-
-    n_particles: float
-    height: float
-    area: float
-    number_density: float
-    area_fraction: float
-
-
-def cold_zone(cell: Cell, n_hot: float) -> ColdZone:
-    """The cold zone of ``cell`` when each hot layer holds ``n_hot`` = N_H disks on average.
-
-    ``0 <= N_H <= N/2`` (else :class:`~granmf.ParameterError`).  Section "Comparison with
-    existing theories" of the paper, before Eq. (2).
-    """
-    n_hot = _check_n_hot(cell, n_hot)
-    height = cell.height - 2 * cell.hot_layer
-    area = height * cell.width
-    disk = math.pi * cell.diameter**2 / 4
-    n_cold = cell.n_particles - 2 * n_hot
-    if n_cold * disk / area >= CLOSE_PACKING[2]:
-        least = (cell.n_particles - CLOSE_PACKING[2] * area / disk) / 2
-        raise ParameterError(
-            "n_hot",
-            n_hot,
-            f"({least:.4g}, {cell.n_particles / 2:g}] (cold zone below close "
-            f"packing with H_H = {cell.hot_layer:g} m)",
-        )
-    density = n_cold / area
-    return ColdZone(n_cold, height, area, density, density * disk)
-
-
-def _g2(cell: Cell, zone: ColdZone, g2_at: str) -> float:
-    if g2_at not in _G2_AT:
-        raise ParameterError("g2_at", g2_at, str(set(_G2_AT)))
-    phi = zone.area_fraction if g2_at == "cold" else cell.area_fraction
-    return float(pair_correlation(phi))
-
-
-# --------------------------------------------------------------------------- dissipation
-def energy_loss_per_collision(temperature, restitution, *, printed: bool = False):
-    """Mean kinetic-energy change per disk-disk collision ``Delta E_pp`` (J, negative), Eq. (2).
-
-    ``Delta E_pp = -(m/4) (1 - r^2) <(g.n)^2>`` for the relative velocity ``g``; averaged
-    over *collisions* of Maxwellian disks at temperature ``T`` (J), whose rate is weighted by
-    ``|g.n|``, ``<(g.n)^2> = 4 T/m`` and ``Delta E_pp = -(1 - r^2) T``.  ``printed=True``
-    gives the paper's ``-(1 - r^2) T / 2``, the *uniform* average ``<(g.n)^2> = 2 T/m``.
-    Rotations are neglected here (see :func:`effective_restitution`).
-    """
-    temperature = np.asarray(temperature, dtype=float)
-    check_range("temperature", temperature, 0.0, math.inf, hi_open=True)
-    check_range("restitution", restitution, 0.0, 1.0)
-    loss = (1 - restitution**2) * temperature
-    return -loss / 2 if printed else -loss
-
-
-def enskog_collision_frequency(number_density, temperature, *, diameter, mass, g2):
-    """Enskog collision frequency of one disk ``f_E`` (1/s), Eq. (3).
-
-    ``f_E = sqrt(2 pi) n sigma g_2 sqrt(<v^2>) = 2 sqrt(pi) n sigma g_2 sqrt(T/m)`` for a 2D
-    Maxwellian gas of number density ``n >= 0`` (1/m^2) at temperature ``T`` (J, per degree of
-    freedom), disks of diameter ``sigma`` (m) and mass ``m`` (kg).  The paper's ``<v>`` must
-    be read as the rms speed ``sqrt(<v^2>) = sqrt(2T/m)``.  The number of collisions per unit
-    time among ``N`` disks is ``f_E^N = N f_E / 2``.
-    """
-    number_density = np.asarray(number_density, dtype=float)
-    check_range("number_density", number_density, 0.0, math.inf, hi_open=True)
-    temperature = np.asarray(temperature, dtype=float)
-    check_range("temperature", temperature, 0.0, math.inf, hi_open=True)
-    _positive("diameter", diameter)
-    _positive("mass", mass)
-    _positive("g2", g2)
-    return 2 * math.sqrt(math.pi) * number_density * diameter * g2 * np.sqrt(temperature / mass)
-
-
-def _loss_factor(cell: Cell, effective: bool) -> float:
-    """``1 - r^2`` or, with the tangential dissipation of Eq. (14), ``1 - r_e^2``."""
-    loss = 1 - cell.restitution**2
-    if effective:
-        loss += _tangential_loss(cell.beta0, cell.q)
-    return loss
-
-
-def dissipated_flux(
-    cell: Cell,
-    temperature,
-    *,
-    n_hot: float,
-    effective_restitution: bool = False,
-    g2_at: str = "cold",
-    printed: bool = False,
-):
-    """Power dissipated by disk-disk collisions in the cold zone ``Q_d`` (J/s, >= 0), Eq. (4).
-
-    ``Q_d = f_E^N |Delta E_pp| = N_C^2/(H_C d_h) (1 - r^2) sigma g_2 sqrt(pi/m) T^{3/2}``
-    from Eqs. (2)-(3) with the cold-zone density ``N_C/S_C`` at temperature ``T`` (J).  This
-    is ``N_C G (1 - r^2)/4 T^{3/2}`` with the mean-field rate ``G`` of Eq. (1).
-
-    ``effective_restitution``: use ``r_e`` of Eq. (14) instead of ``r`` (default False, as
-    Eq. (4) is written; :func:`cold_zone_temperature` defaults to True, as Fig. 11).  ``g2_at``:
-    ``"cold"`` evaluates ``g_2`` at the cold-zone area fraction (consistent with the density
-    used), ``"nominal"`` at the cell's mean area fraction.  ``printed=True``: the paper's
-    Eq. (4), half of this (see :func:`energy_loss_per_collision`).
-    """
-    zone = cold_zone(cell, n_hot)
-    g2 = _g2(cell, zone, g2_at)
-    temperature = np.asarray(temperature, dtype=float)
-    rate = (
-        zone.n_particles
-        / 2
-        * enskog_collision_frequency(
-            zone.number_density, temperature, diameter=cell.diameter, mass=cell.mass, g2=g2
-        )
-    )
-    loss = _loss_factor(cell, effective_restitution) * temperature
-    return rate * (loss / 2 if printed else loss)
-
-
-def _mean_temperature(temperature_y, ratio_yx):
-    """``T = (T_x + T_y)/2 = (1 + 1/R_T) T_y / 2`` (J)."""
-    ratio_yx = _positive("ratio_yx", ratio_yx)
-    return (1 + 1 / ratio_yx) * np.asarray(temperature_y, dtype=float) / 2
-
-
-def anisotropic_dissipated_flux(
-    cell: Cell,
-    temperature_y,
-    *,
-    n_hot: float,
-    ratio_yx,
-    effective_restitution: bool = False,
-    g2_at: str = "cold",
-    printed: bool = False,
-):
-    """``Q_d`` (J/s) of an anisotropic cold zone, Eq. (5): Eq. (4) at ``T = (1 + 1/R_T) T_y/2``,
-
-    ``Q_d = N_C^2/(H_C d_h) (1 - r^2)/2 sigma g_2 sqrt(pi/(2m)) T_y^{3/2} (1 + 1/R_T)^{3/2}``
-    with ``T_y`` (J) and ``R_T = T_y/T_x > 0``; options as :func:`dissipated_flux`
-    (``printed=True``: the paper's Eq. (5), half of this).
-    """
-    temperature = _mean_temperature(temperature_y, ratio_yx)
-    return dissipated_flux(
-        cell,
-        temperature,
-        n_hot=n_hot,
-        effective_restitution=effective_restitution,
-        g2_at=g2_at,
-        printed=printed,
-    )
-
-
-# --------------------------------------------------------------------------- tangential loss
-def _tangential_loss(beta0, q):
-    """``r^2 - r_e^2 = q (1 - beta0^2) / (1 + 2q - beta0)`` (dimensionless, >= 0)."""
-    return q * (1 - beta0**2) / (1 + 2 * q - beta0)
-
-
-def effective_restitution(e, beta0, q=0.5):
-    """Effective normal restitution ``r_e = sqrt(e^2 - q (1 - beta0^2)/(1 + 2q - beta0))``,
-    Eq. (14) (McNamara & Luding, Phys. Rev. E 58, 2247 (1998)), dimensionless.
-
-    ``1 - r_e^2`` is the translational energy lost per collision (in units of ``T``) by rough
-    disks with constant tangential restitution ``beta0`` and moment-of-inertia factor ``q``
-    once the rotational temperature has reached its steady ratio
-    ``T_rot/T_tr = q (1 + beta0)/(1 + 2q - beta0)`` (model A, 1/1.53 for the paper's disks):
-    normal loss ``(1 - e^2) T`` plus tangential loss ``q (1 - beta0^2)/(1 + 2q - beta0) T``
-    (collision-weighted averages, derived in ``tests/test_fluxbalance.py``).  The paper's
-    disks give ``r_e = 0.4620``.  Raises :class:`~granmf.ParameterError` when ``e`` is so
-    small that ``r_e^2 < 0``.
-    """
-    check_range("e", e, 0.0, 1.0)
-    check_range("beta0", beta0, -1.0, 1.0)
-    check_range("q", q, 0.0, 1.0, lo_open=True)
-    tangential = _tangential_loss(np.asarray(beta0, dtype=float), np.asarray(q, dtype=float))
-    square = np.asarray(e, dtype=float) ** 2 - tangential
-    if np.any(square < 0):
-        raise ParameterError(
-            "e", e, f"e^2 >= q (1 - beta0^2)/(1 + 2q - beta0) = {np.max(tangential):.6g}"
-        )
-    return np.sqrt(square)
-
-
-# --------------------------------------------------------------------------- injection
-def wall_energy_change(v_y, wall_velocity, *, wall_restitution, mass, printed: bool = False):
-    """Kinetic-energy change of a disk hitting a moving wall ``Delta E(v_y, V)`` (J), Eq. (6).
-
-    ``v_y`` (m/s) is the disk velocity towards the wall and ``wall_velocity`` ``V`` (m/s) the
-    wall velocity along the same axis (``V < 0``: the wall moves into the gas).  The rule
-    ``v' - V = -alpha (v_y - V)`` gives
-    ``Delta E = m/2 [(1+alpha)^2 V^2 - 2 alpha (1+alpha) V v_y - (1 - alpha^2) v_y^2]``.
-    ``printed=True``: the paper's linear term ``-2 (1+alpha) V v_y`` (lacking ``alpha``).
-    """
-    alpha = check_range("wall_restitution", wall_restitution, 0.0, 1.0)
-    _positive("mass", mass)
-    v, V = np.asarray(v_y, dtype=float), np.asarray(wall_velocity, dtype=float)
-    check_finite("v_y", v)
-    check_finite("wall_velocity", V)
-    linear = 2 * (1 + alpha) * (1 if printed else alpha)
-    return mass / 2 * ((1 + alpha) ** 2 * V**2 - linear * V * v - (1 - alpha**2) * v**2)
-
-
-def wall_flux_density(
-    v_y, wall_velocity, *, n_hot, hot_layer, wall_restitution, mass, printed: bool = False
-):
-    """Energy flux into the gas at one wall from disks of velocity ``v_y``, ``h_dr`` (J/s
-    once multiplied by the dimensionless ``f(v_y) dv_y``), Eq. (7):
-    ``h_dr = (N_H/H_H) v_y Delta E(v_y, V)``.
-
-    ``N_H`` disks in a layer of thickness ``H_H`` (m) and width ``d_h`` hit the wall at the
-    rate ``(N_H/(H_H d_h)) d_h v_y f(v_y) dv_y`` for ``v_y > 0``; the restriction to
-    ``v_y > 0`` in Eq. (8) already selects the incoming half, so ``printed=True`` (the paper's
-    ``N_H/(2 H_H)``, "N_H/2 particles going towards the wall") counts it twice.
-    """
-    density = _hot_density(n_hot, hot_layer, printed)
-    delta = wall_energy_change(
-        v_y, wall_velocity, wall_restitution=wall_restitution, mass=mass, printed=printed
-    )
-    return density * np.asarray(v_y, dtype=float) * delta
-
-
-def maxwellian(v_y, temperature_y, mass):
-    """Normalised 1D Maxwellian ``f(v_y) = (2 pi <v_y^2>)^{-1/2} exp(-v_y^2 / (2 <v_y^2>))``
-    (s/m), ``<v_y^2> = T_y/m``; Eq. (9) as intended (the printed exponent ``-v_y^2/<v_y^2>``
-    makes ``int f = 1/sqrt 2``)."""
-    variance = _positive("temperature_y", temperature_y) / _positive("mass", mass)
-    v = np.asarray(v_y, dtype=float)
-    return np.exp(-(v**2) / (2 * variance)) / np.sqrt(2 * math.pi * variance)
-
-
-def velocity_moments(temperature_y, mass):
-    """Half-range moments ``I_i = int_0^inf v^i f(v) dv`` of :func:`maxwellian`, Eq. (11):
-    ``I_1 = sqrt(T_y/(2 pi m))`` (m/s), ``I_2 = T_y/(2m)`` (m^2/s^2),
-    ``I_3 = sqrt(2/pi) (T_y/m)^{3/2}`` (m^3/s^3); ``T_y`` in J, ``m`` in kg."""
-    s2 = _positive("temperature_y", temperature_y) / _positive("mass", mass)
-    return np.sqrt(s2 / (2 * math.pi)), s2 / 2, math.sqrt(2 / math.pi) * s2**1.5
-
-
-def wall_injected_flux(
-    wall_velocity, temperature_y, *, n_hot, hot_layer, wall_restitution, mass, printed=False
-):
-    """Power injected at one wall moving at ``V`` (m/s) into a gas at ``T_y`` (J),
-    ``H_dr(V) = int_0^inf h_dr f dv_y`` (J/s), Eqs. (8) and (10):
-
-    ``H_dr(V) = m/2 (N_H/H_H) [(1+alpha)^2 V^2 I_1 - 2 alpha (1+alpha) V I_2
-    - (1 - alpha^2) I_3]`` with the moments of Eq. (11).  ``printed=True``: the paper's (10),
-    with prefactor ``m/4`` and linear coefficient ``2 (1+alpha)``.
-    """
-    alpha = check_range("wall_restitution", wall_restitution, 0.0, 1.0)
-    i1, i2, i3 = velocity_moments(temperature_y, mass)
-    V = np.asarray(wall_velocity, dtype=float)
-    check_finite("wall_velocity", V)
-    linear = 2 * (1 + alpha) * (1 if printed else alpha)
-    density = _hot_density(n_hot, hot_layer, printed)
-    return (
-        mass / 2 * density * ((1 + alpha) ** 2 * V**2 * i1 - linear * V * i2 - (1 - alpha**2) * i3)
-    )
-
-
-def injected_flux(
-    cell: Cell,
-    a_omega,
-    temperature_y,
-    *,
-    n_hot: float,
-    printed: bool = False,
-    wall_model: str = "fixed-plane",
-):
-    """Power injected by the two walls, averaged over the phase of ``V = A omega cos(omega t)``
-    (J/s), Eq. (12):
-
-    ``H_dr = m (N_H/H_H) [(1+alpha)^2 (A omega)^2/2 I_1 - (1 - alpha^2) I_3]``
-    ``= m (N_H/H_H) [(1+alpha)^2 (A omega)^2/2 sqrt(T_y/(2 pi m))
-    - (1 - alpha^2) sqrt(2/pi) (T_y/m)^{3/2}]``, since ``<V> = 0`` and
-    ``<V^2> = (A omega)^2/2`` (the printed ``(V_dr)^2`` is this average).  ``a_omega`` (m/s)
-    is the peak wall velocity, ``T_y`` (J); ``printed=True``: the paper's (12), half of this.
-
-    ``wall_model="moving"``: disks hit the moving wall at the relative rate ``v_y - V``
-    (only if ``v_y > max(0, V)``), see :func:`reduced_wall_flux`; ``"fixed-plane"`` (the
-    paper's) counts them at the rate ``v_y`` of a fixed plane.
-    """
-    n_hot = _check_n_hot(cell, n_hot)
-    a_omega = _positive("a_omega", a_omega)
-    if wall_model != "fixed-plane":
-        _check_wall_model(wall_model)
-        if printed:
-            raise ParameterError("printed", printed, "False with wall_model='moving'")
-        speed = np.sqrt(_positive("temperature_y", temperature_y) / cell.mass)
-        phi = reduced_wall_flux(a_omega / speed, cell.wall_restitution, wall_model=wall_model)
-        return 2 * n_hot / cell.hot_layer * cell.mass * speed**3 * phi
-    rms = a_omega / math.sqrt(2)
-    # H_dr(V) is quadratic in V: its phase average is the mean over V = +-sqrt(<V^2>)
-    kw = dict(
-        n_hot=n_hot,
-        hot_layer=cell.hot_layer,
-        wall_restitution=cell.wall_restitution,
-        mass=cell.mass,
-        printed=printed,
-    )
-    # two walls times the mean over the two signs
-    return sum(wall_injected_flux(sign * rms, temperature_y, **kw) for sign in (1.0, -1.0))
-
-
-#: Wall-collision models of :func:`reduced_wall_flux`.
-WALL_MODELS = ("fixed-plane", "moving")
-
-
-def _check_wall_model(wall_model):
-    if wall_model not in WALL_MODELS:
-        raise ParameterError("wall_model", wall_model, str(set(WALL_MODELS)))
-
-
-@functools.cache
-def _phase_nodes(n: int = 48):
-    """Gauss-Legendre nodes and weights of ``(1/pi) int_0^pi d psi`` split at ``pi/2``."""
-    x, w = np.polynomial.legendre.leggauss(n)
-    psi = np.concatenate([(x + 1) * math.pi / 4, (x + 3) * math.pi / 4])
-    return psi, np.concatenate([w, w]) / 4
-
-
-def _moving_wall_energy(wall, alpha):
-    """``int_{max(0,X)}^inf (u - X) Delta E(u, X) g(u) du / (m s^3)`` for a standard normal
-    ``g`` and a wall at reduced velocity ``X = V/s`` (closed form in erfc)."""
-    from scipy.special import erfc
-
-    low = np.maximum(wall, 0.0)
-    gauss = np.exp(-(low**2) / 2) / math.sqrt(2 * math.pi)
-    tail = erfc(low / math.sqrt(2)) / 2
-    j0, j1, j2, j3 = tail, gauss, low * gauss + tail, (low**2 + 2) * gauss
-    a0, a1, a2 = (1 + alpha) ** 2 * wall**2 / 2, -alpha * (1 + alpha) * wall, -(1 - alpha**2) / 2
-    return a2 * j3 + (a1 - wall * a2) * j2 + (a0 - wall * a1) * j1 - wall * a0 * j0
-
-
-def reduced_wall_flux(x, wall_restitution, *, wall_model: str = "fixed-plane"):
-    """Phase-averaged power injected at one wall in units of ``(N_H/H_H) m s^3``,
-    ``s = sqrt(T_y/m)``, as a function of ``x = A omega / s`` (dimensionless).
-
-    ``"fixed-plane"`` (Eq. 12 per wall): ``[(1+alpha)^2 x^2 / (2 sqrt(2 pi))
-    - (1 - alpha^2) sqrt(2/pi)] / 2``.  ``"moving"``: incoming disks (``v_y > 0``) collide
-    with the wall moving at ``V = A omega cos psi`` at the rate ``(v_y - V) f(v_y)`` when
-    ``v_y > V``, the energy change of Eq. (6), averaged over the phase by Gauss-Legendre
-    quadrature (double collisions still neglected).  Both agree at ``x -> 0``; at the paper's
-    ``x ~ 2`` the moving wall injects more.
-    """
-    x = np.asarray(x, dtype=float)
-    check_range("x", x, 0.0, math.inf, hi_open=True)
-    alpha = check_range("wall_restitution", wall_restitution, 0.0, 1.0)
-    _check_wall_model(wall_model)
-    if wall_model == "fixed-plane":
-        return ((1 + alpha) ** 2 * x**2 / 4 - (1 - alpha**2)) / math.sqrt(2 * math.pi)
-    psi, weights = _phase_nodes()
-    return _moving_wall_energy(x[..., None] * np.cos(psi), alpha) @ weights
-
 
 # --------------------------------------------------------------------------- the balance
 def _dissipation_coefficient(cell, *, n_hot, ratio_yx, effective, g2_at):
     """``D = N_C^2/(H_C d_h) sigma g_2 (1 - r^2)/2 (1 + 1/R_T)^{3/2}`` (1/m), so that
     Eq. (5) reads ``Q_d = D sqrt(pi/(2m)) T_y^{3/2}``."""
     zone = cold_zone(cell, n_hot)
-    loss = _loss_factor(cell, effective) * (1 + 1 / _positive("ratio_yx", ratio_yx)) ** 1.5
-    return zone.n_particles**2 / zone.area * cell.diameter * _g2(cell, zone, g2_at) * loss / 2
+    loss = loss_factor(cell, effective) * (1 + 1 / positive("ratio_yx", ratio_yx)) ** 1.5
+    return (
+        zone.n_particles**2 / zone.area * cell.diameter * contact_g2(cell, zone, g2_at) * loss / 2
+    )
 
 
 def _temperature_coefficient(cell, *, n_hot, ratio_yx, effective, g2_at, wall_model):
     """``T_y / (m (A omega)^2)`` (dimensionless, an array over ``ratio_yx``): Eq. (13) for
     the fixed-plane wall, else the root of ``reduced_wall_flux(x) = c`` with ``x^2 =
     m (A omega)^2 / T_y`` and ``c`` the reduced dissipation."""
-    _check_wall_model(wall_model)
+    check_wall_model(wall_model)
     dissipation = _dissipation_coefficient(
         cell, n_hot=n_hot, ratio_yx=ratio_yx, effective=effective, g2_at=g2_at
     )
@@ -513,8 +161,8 @@ def cold_zone_temperature(
     moving-wall injection of :func:`injected_flux` instead (a numerical root; still
     ``T_y ∝ m (A omega)^2``, the only velocity scale).
     """
-    a_omega = _positive("a_omega", a_omega)
-    n_hot = _check_n_hot(cell, n_hot)
+    a_omega = positive("a_omega", a_omega)
+    n_hot = check_n_hot(cell, n_hot)
     coefficient = _temperature_coefficient(
         cell,
         n_hot=n_hot,
@@ -627,7 +275,7 @@ def predict(
     :func:`default_n_hot`, ``ratio_yx=None`` :func:`default_ratio_yx`."""
     n_hot = default_n_hot(cell) if n_hot is None else n_hot
     ratio = np.asarray(default_ratio_yx(cell) if ratio_yx is None else ratio_yx, dtype=float)
-    a_omega = _positive("a_omega", a_omega)
+    a_omega = positive("a_omega", a_omega)
     options = dict(effective_restitution=bool(effective_restitution), g2_at=g2_at)
     t_y = cold_zone_temperature(
         cell, a_omega, n_hot=n_hot, ratio_yx=ratio, wall_model=wall_model, **options
@@ -733,20 +381,20 @@ def fit_flux_balance(
     free = (free,) if isinstance(free, str) else tuple(free)
     if not free or len(set(free)) != len(free) or any(f not in FIT_PARAMETERS for f in free):
         raise ParameterError("free", free, f"a non-empty subset of {FIT_PARAMETERS}")
-    a_omega = _positive("a_omega", a_omega).ravel()
-    data = _positive("temperature_y", temperature_y).ravel()
+    a_omega = positive("a_omega", a_omega).ravel()
+    data = positive("temperature_y", temperature_y).ravel()
     if a_omega.shape != data.shape:
         raise ParameterError("temperature_y", data.shape, f"one per a_omega, {a_omega.shape}")
-    ratio_given = _positive("ratio_yx", ratio_yx)
+    ratio_given = positive("ratio_yx", ratio_yx)
     ratio = np.broadcast_to(ratio_given, data.shape).astype(float)
     absolute = sigma is not None
-    weights = 1 / np.broadcast_to(_positive("sigma", sigma), data.shape) if absolute else None
+    weights = 1 / np.broadcast_to(positive("sigma", sigma), data.shape) if absolute else None
     dof = data.size - len(free)
     if dof < (0 if absolute else 1):
         raise ParameterError("a_omega", data.size, f">= {len(free) + (not absolute)} points")
     if weights is None:
         weights = np.full(data.shape, 1 / np.median(data))  # conditioning only
-    n_hot0 = default_n_hot(cell) if n_hot is None else _check_n_hot(cell, n_hot)
+    n_hot0 = default_n_hot(cell) if n_hot is None else check_n_hot(cell, n_hot)
 
     def model(x):
         values = dict(zip(free, x, strict=True))
@@ -812,3 +460,68 @@ def fit_flux_balance(
             if min(x - lo, hi - x) <= 1e-6 * (hi - lo)
         ),
     )
+
+
+def flux_balance_check(cells, a_omega, results) -> dict:
+    """Cross-check of the flux balance, Eq. (13), against simulated cold-zone temperatures.
+
+    ``cells`` (one :class:`~granmf.experiment.Cell` per point), ``a_omega`` (m/s) and
+    ``results`` (:class:`granmf.dsmc.cell.VibratedCellResult`) are parallel sequences.  For
+    every point the simulated ``N_H`` (layer ``H_H`` = the run's ``hot_layer``), ``H_H`` and
+    ``R_T`` are fed into :func:`cold_zone_temperature` with ``r`` and with ``r_e``
+    (Eq. 14); then, for each number of disks, the occupancy ``N_H`` is fitted to the
+    simulated ``(A omega, T_y)`` points (weights: their standard errors) with
+    :func:`granmf.fluxbalance.fit_flux_balance`.
+
+    Returns ``{"points": [...], "fits": [...]}`` (JSON-ready; temperatures in J): each point
+    has ``T_y_sim``, ``T_y_err``, ``n_hot``, ``hot_layer``, ``ratio_yx``, ``T_y_eq13_r``,
+    ``T_y_eq13_re`` and the relative residuals ``(sim - eq13)/eq13``; each fit has the
+    fitted ``n_hot`` and its ``stderr`` next to the simulated mean ``n_hot``, the residuals
+    (J) and ``chi2``/``dof``.
+    """
+    points = []
+    for cell, aw, res in zip(cells, a_omega, results, strict=True):
+        hh = res.params["hot_layer"]
+        c = cell.replace(hot_layer=hh)
+        ty, ty_err = res.cold["T_y"], res.cold["T_y_err"]
+        rt = res.cold["ratio_yx"]
+        pred = {
+            key: float(cold_zone_temperature(c, aw, n_hot=res.n_hot, ratio_yx=rt,
+                                             effective_restitution=eff))
+            for key, eff in (("T_y_eq13_r", False), ("T_y_eq13_re", True))
+        }  # fmt: skip
+        points.append({
+            "n_particles": cell.n_particles, "A_omega": float(aw), "T_y_sim": ty,
+            "T_y_err": ty_err, "n_hot": res.n_hot, "n_hot_err": res.n_hot_err,
+            "hot_layer": hh, "ratio_yx": rt, **pred,
+            "rel_residual_r": ty / pred["T_y_eq13_r"] - 1.0,
+            "rel_residual_re": ty / pred["T_y_eq13_re"] - 1.0,
+        })  # fmt: skip
+    fits = []
+    for n in sorted({p["n_particles"] for p in points}):
+        sel = [k for k, p in enumerate(points) if p["n_particles"] == n]
+        cell = cells[sel[0]].replace(hot_layer=points[sel[0]]["hot_layer"])
+        aw = np.array([points[k]["A_omega"] for k in sel])
+        ty = np.array([points[k]["T_y_sim"] for k in sel])
+        err = np.array([points[k]["T_y_err"] for k in sel])
+        rt = np.array([points[k]["ratio_yx"] for k in sel])
+        nh = np.array([points[k]["n_hot"] for k in sel])
+        for eff in (False, True):
+            fit = fit_flux_balance(
+                cell,
+                aw,
+                ty,
+                ratio_yx=rt,
+                free=("n_hot",),
+                sigma=err,
+                n_hot=float(nh.mean()),
+                effective_restitution=eff,
+            )
+            fits.append({
+                "n_particles": n, "effective_restitution": eff,
+                "n_hot": fit.estimates["n_hot"], "n_hot_stderr": fit.stderr["n_hot"],
+                "n_hot_simulated": float(nh.mean()), "residuals": fit.residuals.tolist(),
+                "A_omega": aw.tolist(), "chi2": fit.chi2, "dof": fit.dof,
+                "fitted_T_y": fit.predict(aw).tolist(),
+            })  # fmt: skip
+    return {"points": points, "fits": fits}
