@@ -83,9 +83,9 @@ def test_enskog_frequency_formula():
     nu = hg.enskog_collision_frequency(T, phi=phi, radius=a, mass=m, dim=2)
     n = phi / (math.pi * a * a)
     assert nu == pytest.approx(2 * n * 2 * a * g2 * math.sqrt(math.pi * T / m), rel=1e-13)
-    # the flux balance's Eq. (3) (written independently) is the same frequency
-    eq3 = fluxbalance.enskog_collision_frequency(n, T, diameter=2 * a, mass=m, g2=g2)
-    assert nu == pytest.approx(float(eq3), rel=1e-13)
+    # one function: the flux balance's Eq. (3) is the same object, g2 passed explicitly
+    assert fluxbalance.enskog_collision_frequency is hg.enskog_collision_frequency
+    assert hg.enskog_collision_frequency(T, phi=phi, radius=a, mass=m, g2=g2) == nu
     G = models.collision_prefactor(phi, radius=a, mass=m, dim=2)
     e = 0.8
     assert nu * T * (1 - e * e) / 2 == pytest.approx(G * (1 - e * e) / 4 * T**1.5, rel=1e-13)

@@ -251,7 +251,8 @@ def test_enskog_frequency_eq3_from_the_collision_integral():
     # the paper's sqrt(2 pi) n sigma g2 <v> holds with <v> the rms speed sqrt(2 T/m)
     assert sp.simplify(freq - sp.sqrt(2 * sp.pi) * n_ * sigma * g2 * sp.sqrt(2 * T / m)) == 0
     vals = {n_: 1e4, sigma: 0.006, g2: 1.3, T: 1e-5, m: 4.6e-4}
-    got = fb.enskog_collision_frequency(1e4, 1e-5, diameter=0.006, mass=4.6e-4, g2=1.3)
+    phi = 1e4 * math.pi * 0.003**2  # n = 1e4 disks per m^2 of radius 3 mm
+    got = fb.enskog_collision_frequency(1e-5, phi=phi, radius=0.003, mass=4.6e-4, g2=1.3)
     assert got == pytest.approx(float(freq.subs(vals)), rel=1e-13)
 
 
@@ -326,7 +327,10 @@ def test_monte_carlo_collisions_give_eq2_eq3_and_eq14():
     # rate: n sigma g2 * 2 pi <|g.n| Theta> (take n sigma g2 = 1)
     rate = 2 * np.pi * wt.mean()
     rate_err = 2 * np.pi * wt.std() / math.sqrt(n)
-    expected = fb.enskog_collision_frequency(1.0, t_tr, diameter=1.0, mass=cell.mass, g2=1.0)
+    # n = phi / (pi a^2) = 1 with a = 1/2: n sigma g2 = 1
+    expected = fb.enskog_collision_frequency(
+        t_tr, phi=math.pi / 4, radius=0.5, mass=cell.mass, g2=1.0
+    )
     assert_statistically_close(rate, expected, rate_err)
     # rough, constant beta0, rotational temperature at model A's steady ratio
     t_rot = t_tr * cell.q * (1 + cell.beta0) / (1 + 2 * cell.q - cell.beta0)

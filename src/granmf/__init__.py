@@ -31,7 +31,7 @@ _LAZY = {
     "HomogeneousGas": "dsmc.homogeneous",
     "balance_ratio": "dsmc.homogeneous",
     "collision_rates": "dsmc.homogeneous",
-    "enskog_collision_frequency": "dsmc.homogeneous",
+    "enskog_collision_frequency": "models",
     "run_homogeneous": "dsmc.homogeneous",
     "VibratedCellResult": "dsmc.cell",
     "run_vibrated_cell": "dsmc.cell",

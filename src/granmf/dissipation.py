@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .experiment import Cell
-from .models import pair_correlation
+from .models import enskog_collision_frequency, pair_correlation
 from .params import CLOSE_PACKING, ParameterError, check_range
 from .wallflux import check_n_hot, positive
 
@@ -98,25 +98,6 @@ def energy_loss_per_collision(temperature, restitution, *, printed: bool = False
     return -loss / 2 if printed else -loss
 
 
-def enskog_collision_frequency(number_density, temperature, *, diameter, mass, g2):
-    """Enskog collision frequency of one disk ``f_E`` (1/s), Eq. (3).
-
-    ``f_E = sqrt(2 pi) n sigma g_2 sqrt(<v^2>) = 2 sqrt(pi) n sigma g_2 sqrt(T/m)`` for a 2D
-    Maxwellian gas of number density ``n >= 0`` (1/m^2) at temperature ``T`` (J, per degree of
-    freedom), disks of diameter ``sigma`` (m) and mass ``m`` (kg).  The paper's ``<v>`` must
-    be read as the rms speed ``sqrt(<v^2>) = sqrt(2T/m)``.  The number of collisions per unit
-    time among ``N`` disks is ``f_E^N = N f_E / 2``.
-    """
-    number_density = np.asarray(number_density, dtype=float)
-    check_range("number_density", number_density, 0.0, math.inf, hi_open=True)
-    temperature = np.asarray(temperature, dtype=float)
-    check_range("temperature", temperature, 0.0, math.inf, hi_open=True)
-    positive("diameter", diameter)
-    positive("mass", mass)
-    positive("g2", g2)
-    return 2 * math.sqrt(math.pi) * number_density * diameter * g2 * np.sqrt(temperature / mass)
-
-
 def loss_factor(cell: Cell, effective: bool) -> float:
     """``1 - r^2`` or, with the tangential dissipation of Eq. (14), ``1 - r_e^2``."""
     loss = 1 - cell.restitution**2
@@ -149,11 +130,12 @@ def dissipated_flux(
     zone = cold_zone(cell, n_hot)
     g2 = contact_g2(cell, zone, g2_at)
     temperature = np.asarray(temperature, dtype=float)
+    check_range("temperature", temperature, 0.0, math.inf, hi_open=True)
     rate = (
         zone.n_particles
         / 2
         * enskog_collision_frequency(
-            zone.number_density, temperature, diameter=cell.diameter, mass=cell.mass, g2=g2
+            temperature, phi=zone.area_fraction, radius=cell.radius, mass=cell.mass, g2=g2
         )
     )
     loss = loss_factor(cell, effective_restitution) * temperature

@@ -18,9 +18,27 @@ import math
 import numbers
 from dataclasses import dataclass, fields, replace
 
-from .params import CLOSE_PACKING, Material, ParameterError, check_range
+from .params import CLOSE_PACKING, PAPER_MATERIAL, Material, ParameterError, check_range
 
-__all__ = ["TABLE1", "Cell", "Table1Run", "cell_for_area_fraction", "paper_cell", "table1_runs"]
+__all__ = [
+    "PAPER_DIAMETER",
+    "PAPER_MASS",
+    "PAPER_PHI",
+    "PAPER_RADIUS",
+    "TABLE1",
+    "Cell",
+    "Table1Run",
+    "cell_for_area_fraction",
+    "paper_cell",
+    "table1_runs",
+]
+
+#: The paper's brass disks: diameter sigma = 6 mm (radius a = 3 mm), mass 4.6e-4 kg.
+PAPER_DIAMETER = 0.006
+PAPER_RADIUS = PAPER_DIAMETER / 2
+PAPER_MASS = 4.6e-4
+#: Area fraction of the paper's denser cell (24 disks; the other cell, 12 disks, has 8.3 %).
+PAPER_PHI = 0.166
 
 
 @dataclass(frozen=True)
@@ -59,14 +77,14 @@ class Cell:
 
     height: float = 0.068
     width: float = 0.06
-    diameter: float = 0.006
-    mass: float = 4.6e-4
+    diameter: float = PAPER_DIAMETER
+    mass: float = PAPER_MASS
     n_particles: int = 24
-    restitution: float = 0.64
+    restitution: float = PAPER_MATERIAL.e
     wall_restitution: float = 0.71
-    beta0: float = 0.7
-    mu: float = 0.14
-    q: float = 0.5
+    beta0: float = PAPER_MATERIAL.beta0
+    mu: float = PAPER_MATERIAL.mu
+    q: float = PAPER_MATERIAL.q
     hot_layer: float = 0.009
 
     def __post_init__(self):

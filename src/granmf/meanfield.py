@@ -13,24 +13,6 @@ units J^-1/2 s^-1).  The coefficients ``A, B, B', C`` of models A-E come from
 :func:`granmf.models.coefficient_kernel`; for models C and E they depend on the instantaneous
 ``T_rot/T_tr`` and are re-evaluated along the trajectory.
 
-Reduced form (what is integrated)
----------------------------------
-With the temperature unit ``T_u = T_tr(0)``, the time unit ``t_u = 1 / (G sqrt(T_u))`` (a
-collision time at the initial temperature) and
-
-    x = ln(T_tr / T_u),   r = T_rot / T_tr,   s = t / t_u,   h = H t_u / T_u = H / (G T_u^{3/2}),
-
-Eq. (1) becomes, exactly,
-
-    dx/ds = h e^{-x} - (A - B r) e^{x/2}
-    dr/ds = e^{x/2} [k (B' - C r) + r (A - B r)] - h r e^{-x}.
-
-The logarithm makes very hot and very cold states (and ``T_tr -> 0`` in free cooling) regular,
-``r`` stays in ``[0, inf)`` on its own (``dr/ds >= 0`` at ``r = 0``) and is the variable the
-coefficients of models C and E depend on; ``T_rot(0) = 0`` is allowed.  ``rtol``/``atol``
-therefore control the relative error of ``T_tr`` and the absolute error of ``T_rot/T_tr``,
-independently of the SI magnitudes (``T ~ 1e-5 J`` for the paper's disks).
-
 Steady state (``H > 0``): ``dT_rot/dt = 0`` gives ``B'(r) = C(r) r`` (``T_tr/T_rot = C/B'``,
 the paper's Table 2, independent of ``H`` and ``phi``), and ``dT_tr/dt = 0`` then gives
 ``T_tr = [H / (G (A - B r))]^{2/3}``.  Free cooling (``H = 0``) tends to Haff's law
@@ -48,13 +30,12 @@ import functools
 import math
 from dataclasses import dataclass
 
-import diffrax
 import equinox as eqx
 import numpy as np
 import optimistix as optx
 
 from ._jax import jax, jnp
-from .experiment import Cell
+from .experiment import PAPER_MASS, PAPER_PHI, PAPER_RADIUS
 from .models import check_model, coefficient_kernel, collision_prefactor
 from .params import (
     CLOSE_PACKING,
@@ -63,6 +44,15 @@ from .params import (
     ParameterError,
     check_dim,
     check_range,
+)
+from .reduced import (
+    STEADY_HORIZON,
+    check_solver_options,
+    check_steady_tol,
+    integrate,
+    integrate_jit,
+    is_traced,
+    reduce_units,
 )
 
 __all__ = [
@@ -77,20 +67,6 @@ __all__ = [
     "steady_state",
     "sweep",
 ]
-
-#: The paper's brass disks (:class:`granmf.experiment.Cell` defaults): radius a = 3 mm
-#: (diameter 6 mm), mass 4.6e-4 kg.
-PAPER_RADIUS = Cell.diameter / 2
-PAPER_MASS = Cell.mass
-#: The paper's denser cell (24 disks, area fraction 16.6 %; the other cell has 8.3 %).
-PAPER_PHI = 0.166
-
-SOLVERS = ("tsit5", "kvaerno5")
-_STEADY_HORIZON = 1e15  # reduced-time cap of "integrate until steady" (the event stops first)
-
-
-def _is_traced(*trees) -> bool:
-    return any(isinstance(leaf, jax.core.Tracer) for leaf in jax.tree_util.tree_leaves(trees))
 
 
 class MeanFieldParams(eqx.Module):
@@ -215,98 +191,9 @@ class SweepResult:
 # ----------------------------------------------------------------------------- vector field
 
 
-def _rates(model: str, dim: int):
-    """Reduced right-hand side ``f(s, y, args)`` with ``y = (x, r)``, ``args = (e, beta0, mu,
-    q, h)`` (module docstring)."""
-    coefficients = coefficient_kernel(model, dim=dim)
-    k = 2.0 if dim == 2 else 1.0
-
-    def f(s, y, args):
-        del s
-        x, r = y[0], y[1]
-        e, beta0, mu, q, h = args
-        A, B, Bp, C = coefficients(e, beta0, mu, q, jnp.maximum(r, 0.0))
-        g = jnp.exp(0.5 * x)
-        drive = h * jnp.exp(-x)
-        cooling = A - B * r
-        return jnp.stack([drive - g * cooling, g * (k * (Bp - C * r) + r * cooling) - r * drive])
-
-    return f
-
-
-def _make_solver(solver: str):
-    if solver == "tsit5":
-        return diffrax.Tsit5()
-    return diffrax.Kvaerno5()
-
-
-def _integrate(
-    y0, args, s_save, s1, rtol, atol, steady_tol, *, model, dim, solver, max_steps, steady
-):
-    """Integrate the reduced system from ``s = 0`` to ``s1`` (or to the steady state when
-    ``steady``, i.e. once every rate per local collision time, ``|dy/ds| e^{-x/2}``, is below
-    ``steady_tol``).  Saves at ``s_save`` (or only at the end when it is None)."""
-    f = _rates(model, dim)
-    event = None
-    if steady:
-
-        def settled(s, y, args, **kwargs):
-            # every rate per collision time below steady_tol while the heating per collision
-            # time h e^{-3x/2} (= A - B r at the fixed point) is not: a non-dissipative gas
-            # heats without bound and its rates fade, which is no steady state
-            per_collision = jnp.exp(-0.5 * y[0])
-            heating = args[-1] * jnp.exp(-y[0]) * per_collision
-            rates = jnp.max(jnp.abs(f(s, y, args))) * per_collision
-            return (rates < steady_tol) & (heating > steady_tol)
-
-        event = diffrax.Event(settled)
-    saveat = diffrax.SaveAt(t1=True) if s_save is None else diffrax.SaveAt(ts=s_save)
-    # A small first step from the local rate (the controller grows it within a few steps).
-    # diffrax's automatic choice (dt0=None) can stall at s = 0 for a cold start with
-    # T_rot = 0, where the tolerance scale of r is atol alone.
-    dt0 = jnp.minimum(1e-4 / (1.0 + jnp.max(jnp.abs(f(0.0, y0, args)))), 1e-3 * s1)
-    sol = diffrax.diffeqsolve(
-        diffrax.ODETerm(f),
-        _make_solver(solver),
-        t0=0.0,
-        t1=s1,
-        dt0=dt0,
-        y0=y0,
-        args=args,
-        saveat=saveat,
-        stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol),
-        event=event,
-        max_steps=max_steps,
-        throw=False,
-    )
-    wanted = diffrax.RESULTS.event_occurred if steady else diffrax.RESULTS.successful
-    stats = sol.stats
-    return (
-        sol.ts,
-        sol.ys,
-        stats["num_steps"],
-        stats["num_accepted_steps"],
-        stats["num_rejected_steps"],
-        sol.result == wanted,
-    )
-
-
-_STATIC = ("model", "dim", "solver", "max_steps", "steady")
-_integrate_jit = jax.jit(_integrate, static_argnames=_STATIC)
-
-
-def _check_solver_options(solver, rtol, atol, max_steps):
-    if solver not in SOLVERS:
-        raise ParameterError("solver", solver, "{" + ", ".join(SOLVERS) + "}")
-    check_range("rtol", rtol, 0.0, 1.0, lo_open=True, hi_open=True)
-    check_range("atol", atol, 0.0, math.inf, lo_open=True, hi_open=True)
-    if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
-        raise ParameterError("max_steps", max_steps, "integers >= 1")
-
-
 def _split_T0(T0):
     """``(T_tr0, T_rot0)`` from a pair (J), validated when concrete."""
-    if _is_traced(T0):
+    if is_traced(T0):
         T0 = jnp.asarray(T0, float)
         return T0[..., 0], T0[..., 1]
     T0 = np.asarray(T0, float)
@@ -325,7 +212,7 @@ def _save_times(saveat, t1):
             raise ParameterError("saveat", saveat, "integers >= 2 or an array of times")
         grid = 10.0 ** jnp.linspace(-5.0, 0.0, saveat - 1)
         return jnp.concatenate([jnp.zeros(1), t1 * grid])
-    if _is_traced(saveat, t1):
+    if is_traced(saveat, t1):
         return jnp.asarray(saveat, float)
     ts = np.asarray(saveat, float)
     if ts.ndim != 1 or ts.size == 0:
@@ -334,24 +221,6 @@ def _save_times(saveat, t1):
     if np.any(np.diff(ts) < 0):
         raise ParameterError("saveat", saveat, "non-decreasing times")
     return jnp.asarray(ts)
-
-
-def _reduce(G, H, T_tr0, T_rot0, *, steady):
-    """Units of the reduced form -> ``(T_unit, t_unit, y0, h)``.
-
-    ``T_unit = T_tr0`` (``x0 = 0``) for a trajectory, ``T_unit = (H/G)^{2/3}`` (``h = 1``) when
-    integrating until steady, so that ``x = O(1)`` at the fixed point whatever the SI scales."""
-    T_unit = (H / G) ** (2.0 / 3.0) if steady else T_tr0
-    t_unit = 1.0 / (G * jnp.sqrt(T_unit))
-    y0 = jnp.stack([jnp.log(T_tr0 / T_unit), T_rot0 / T_tr0], axis=-1)
-    return T_unit, t_unit, y0, H * t_unit / T_unit
-
-
-def _check_steady_tol(steady_tol, solver, rtol):
-    """An explicit solver hovers at the ``rtol`` level near a stable fixed point (its steps
-    are capped by its stability limit), so its rates never fall far below ``rtol``."""
-    lo = rtol if solver == "tsit5" else 0.0
-    check_range("steady_tol", steady_tol, lo, 1.0, lo_open=lo == 0.0, hi_open=True)
 
 
 def solve_temperatures(
@@ -382,15 +251,17 @@ def solve_temperatures(
     :class:`ParameterError`; under tracing check ``result.success``.
     """
     model = check_model(model)
-    _check_solver_options(solver, rtol, atol, max_steps)
+    check_solver_options(solver, rtol, atol, max_steps)
     check_range("t1", t1, 0.0, math.inf, lo_open=True, hi_open=True)
     check_range("drive", drive, 0.0, math.inf, hi_open=True)
     T_tr0, T_rot0 = _split_T0(T0)
     ts = _save_times(saveat, t1)
-    _, t_unit, y0, h = _reduce(params.collision_prefactor(), drive, T_tr0, T_rot0, steady=False)
+    _, t_unit, y0, h = reduce_units(
+        params.collision_prefactor(), drive, T_tr0, T_rot0, steady=False
+    )
     s_save = ts / t_unit
     s1 = jnp.maximum(t1 / t_unit, s_save[-1])  # guard against a last-ulp mismatch
-    _, ys, n_steps, n_acc, n_rej, ok = _integrate_jit(
+    _, ys, n_steps, n_acc, n_rej, ok = integrate_jit(
         y0,
         (*params._material_args(), h),
         s_save,
@@ -406,7 +277,7 @@ def solve_temperatures(
     )
     T_tr = T_tr0 * jnp.exp(ys[:, 0])
     solution = MeanFieldSolution(ts, T_tr, ys[:, 1] * T_tr, n_steps, n_acc, n_rej, ok)
-    if not _is_traced(solution) and not bool(ok):
+    if not is_traced(solution) and not bool(ok):
         raise ParameterError(
             "max_steps", max_steps, f"large enough to reach t1={t1!r} s at rtol={rtol}"
         )
@@ -452,12 +323,12 @@ def _steady_root(material_args, G, H, *, model, dim):
 
 def _steady_ode_state(material_args, G, H, tol, *, model, dim, max_steps=100_000):
     """Integrate from ``T_tr = (H/G)^{2/3}``, ``T_rot = 0`` until steady (the fallback)."""
-    T_unit, _, y0, h = _reduce(G, H, (H / G) ** (2.0 / 3.0), 0.0, steady=True)
-    _, ys, _, _, _, ok = _integrate(
+    T_unit, _, y0, h = reduce_units(G, H, (H / G) ** (2.0 / 3.0), 0.0, steady=True)
+    _, ys, _, _, _, ok = integrate(
         y0,
         (*material_args, h),
         None,
-        _STEADY_HORIZON,
+        STEADY_HORIZON,
         0.1 * tol,
         0.01 * tol,
         tol,
@@ -504,7 +375,7 @@ def steady_state(
     G = params.collision_prefactor()
     H = jnp.asarray(drive, float)
     static = {"model": model, "dim": params.dim}
-    traced = _is_traced(material_args, G, H)
+    traced = is_traced(material_args, G, H)
 
     def ode():
         return _steady_ode_jit(material_args, G, H, tol, **static)
@@ -547,7 +418,7 @@ def _sweep_program(devices, *, model, dim, solver, max_steps, steady):
     static = {"model": model, "dim": dim, "solver": solver, "max_steps": max_steps}
 
     def one(y0, args, s1, tolerances):
-        ts, ys, n_steps, _, _, ok = _integrate(
+        ts, ys, n_steps, _, _, ok = integrate(
             y0, args, None, s1, *tolerances, **static, steady=steady
         )
         return ts[-1], ys[-1], n_steps, ok
@@ -604,9 +475,9 @@ def sweep(
     """
     model = check_model(model)
     steady = t1 is None
-    _check_solver_options(solver, rtol, atol, max_steps)
-    _check_steady_tol(steady_tol, solver, rtol)
-    if _is_traced(params, T0, drive, t1):
+    check_solver_options(solver, rtol, atol, max_steps)
+    check_steady_tol(steady_tol, solver, rtol)
+    if is_traced(params, T0, drive, t1):
         raise TypeError(
             "sweep is a host-level driver: call it with concrete inputs, or "
             "jax.vmap(solve_temperatures) inside your own jit"
@@ -632,8 +503,10 @@ def sweep(
             "(0, inf) everywhere when integrating until steady (t1=None); give t1 for free cooling",
         )
     G = collision_prefactor(phi, radius=radius, mass=mass, dim=params.dim)
-    T_unit, t_unit, y0, h = (np.asarray(a) for a in _reduce(G, H, T_tr0, T_rot0, steady=steady))
-    s1 = np.full_like(h, _STEADY_HORIZON) if steady else t_end / t_unit
+    T_unit, t_unit, y0, h = (
+        np.asarray(a) for a in reduce_units(G, H, T_tr0, T_rot0, steady=steady)
+    )
+    s1 = np.full_like(h, STEADY_HORIZON) if steady else t_end / t_unit
     args = (e, beta0, mu, q, h)
 
     devices = tuple(jax.devices() if devices is None else devices)

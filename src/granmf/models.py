@@ -38,9 +38,11 @@ import numpy as np
 
 from . import _coefficients as _cf
 from .collision import array_namespace
-from .params import ParameterError, check_dim, check_packing, check_range
+from .params import PAPER_MATERIAL, ParameterError, check_dim, check_packing, check_range
 
 __all__ = [
+    "KERNEL_NORM",
+    "MEAN_REL_SPEED",
     "MODELS",
     "PAPER_PARAMETERS",
     "PUBLISHED_TABLE2",
@@ -50,7 +52,10 @@ __all__ = [
     "coefficients",
     "collision_prefactor",
     "cooling_ratio",
+    "enskog_collision_frequency",
+    "enskog_kappa",
     "mean_tangential_restitution",
+    "number_density",
     "pair_correlation",
     "steady_state_ratio",
 ]
@@ -65,7 +70,13 @@ SELF_CONSISTENT = ("C", "E")
 PUBLISHED_TABLE2 = {"A": 1.53, "B": 3.23, "C": 3.87, "D": 3.73, "E": 5.2}
 
 #: Parameters behind Table 2: the measured brass disks (r, beta0, mu) and uniform disks.
-PAPER_PARAMETERS = {"e": 0.64, "beta0": 0.7, "mu": 0.14, "q": 0.5, "dim": 2}
+PAPER_PARAMETERS = {
+    "e": PAPER_MATERIAL.e,
+    "beta0": PAPER_MATERIAL.beta0,
+    "mu": PAPER_MATERIAL.mu,
+    "q": PAPER_MATERIAL.q,
+    "dim": 2,
+}
 
 
 @dataclass(frozen=True)
@@ -376,3 +387,48 @@ def collision_prefactor(phi, *, radius, mass, dim=2):
     xp = array_namespace(phi, radius, mass)
     pref = 8.0 if dim == 2 else 16.0
     return pref * phi * g2 / (radius * xp.sqrt(math.pi * mass))
+
+
+#: ``int dn Theta(-g.n) |g.n| / |g|`` over unit normals: 2 for disks, pi for spheres.
+KERNEL_NORM = {2: 2.0, 3: math.pi}
+
+#: ``<|g|> / sqrt(T/m)`` for the Maxwellian relative velocity (variance 2T/m per component).
+MEAN_REL_SPEED = {2: math.sqrt(math.pi), 3: 4.0 / math.sqrt(math.pi)}
+
+
+def number_density(phi, radius, dim=2):
+    """Number density ``n`` (m^-2 in 2D, m^-3 in 3D) of particles of ``radius`` (m) at the
+    packing fraction ``phi``."""
+    if dim == 2:
+        return phi / (math.pi * radius**2)
+    return phi / (4.0 / 3.0 * math.pi * radius**3)
+
+
+def enskog_kappa(phi, radius, dim=2, g2=None):
+    """``n sigma^(d-1) g2 k_d`` (m^-1): the collision frequency per unit relative speed
+    (``g2`` default :func:`pair_correlation` at ``phi``)."""
+    n = number_density(phi, radius, dim)
+    g2 = pair_correlation(phi, dim=dim) if g2 is None else g2
+    return n * (2.0 * radius) ** (dim - 1) * g2 * (KERNEL_NORM[dim])
+
+
+def enskog_collision_frequency(T_tr, *, phi, radius, mass, dim: int = 2, g2=None):
+    """Enskog collision frequency per particle of a Maxwellian gas (1/s).
+
+    ``nu = kappa <|g|>``: 2D ``2 n sigma g2 sqrt(pi T_tr/m)``, 3D
+    ``4 n sigma^2 g2 sqrt(pi T_tr/m)``; ``T_tr`` per degree of freedom (J), ``radius`` (m),
+    ``mass`` (kg), ``n`` the number density at packing ``phi``, ``g2`` the contact value of
+    the pair correlation (default :func:`pair_correlation` at ``phi``; the flux balance passes
+    the one of the cell's mean area fraction).  In 2D this is the inverse Enskog time of the
+    paper's Eq. (3), ``f_E = sqrt(2 pi) n sigma g2 sqrt(<v^2>)``, with the paper's ``<v>`` read
+    as the rms speed ``sqrt(2 T/m)`` (``docs/fluxbalance.md``; tested).
+    """
+    dim = check_dim(dim)
+    check_packing(phi, dim)
+    check_range("radius", radius, 0.0, math.inf, lo_open=True)
+    check_range("mass", mass, 0.0, math.inf, lo_open=True)
+    check_range("T_tr", T_tr, 0.0, math.inf)
+    if g2 is not None:
+        check_range("g2", g2, 0.0, math.inf, lo_open=True, hi_open=True)
+    kappa = enskog_kappa(phi, radius, dim, g2)
+    return kappa * MEAN_REL_SPEED[dim] * np.sqrt(np.asarray(T_tr) / mass)

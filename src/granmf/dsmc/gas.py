@@ -18,7 +18,8 @@ import numpy as np
 
 from .._jax import jax, jnp
 from ..collision import RULES
-from ..models import pair_correlation
+from ..experiment import PAPER_MASS, PAPER_PHI, PAPER_RADIUS
+from ..models import MEAN_REL_SPEED, enskog_collision_frequency, enskog_kappa
 from ..params import Material, ParameterError, check_dim, check_packing, check_range
 
 __all__ = [
@@ -30,42 +31,6 @@ __all__ = [
     "enskog_collision_frequency",
     "init",
 ]
-
-
-#: ``int dn Theta(-g.n) |g.n| / |g|`` over unit normals: 2 for disks, pi for spheres.
-_KERNEL_NORM = {2: 2.0, 3: math.pi}
-
-#: ``<|g|> / sqrt(T/m)`` for the Maxwellian relative velocity (variance 2T/m per component).
-_MEAN_REL_SPEED = {2: math.sqrt(math.pi), 3: 4.0 / math.sqrt(math.pi)}
-
-
-def _number_density(phi, radius, dim):
-    if dim == 2:
-        return phi / (math.pi * radius**2)
-    return phi / (4.0 / 3.0 * math.pi * radius**3)
-
-
-def _kappa(phi, radius, dim):
-    """``n sigma^(d-1) g2 k_d`` (m^-1): the collision frequency per unit relative speed."""
-    n = _number_density(phi, radius, dim)
-    return n * (2.0 * radius) ** (dim - 1) * pair_correlation(phi, dim=dim) * (_KERNEL_NORM[dim])
-
-
-def enskog_collision_frequency(T_tr, *, phi, radius, mass, dim: int = 2):
-    """Enskog collision frequency per particle of a Maxwellian gas (1/s).
-
-    ``nu = kappa <|g|>``: 2D ``2 n sigma g2 sqrt(pi T_tr/m)``, 3D
-    ``4 n sigma^2 g2 sqrt(pi T_tr/m)``; ``T_tr`` per degree of freedom (J), ``radius`` (m),
-    ``mass`` (kg).  In 2D this is the inverse Enskog time of the paper's Eq. (3),
-    :func:`granmf.fluxbalance.enskog_collision_frequency`, with the paper's ``<v>`` read as
-    the rms speed ``sqrt(2 T/m)`` (``docs/fluxbalance.md``; tested).
-    """
-    dim = check_dim(dim)
-    check_packing(phi, dim)
-    check_range("radius", radius, 0.0, math.inf, lo_open=True)
-    check_range("mass", mass, 0.0, math.inf, lo_open=True)
-    check_range("T_tr", T_tr, 0.0, math.inf)
-    return _kappa(phi, radius, dim) * _MEAN_REL_SPEED[dim] * np.sqrt(np.asarray(T_tr) / mass)
 
 
 @dataclass(frozen=True)
@@ -99,9 +64,9 @@ class HomogeneousGas:
 
     material: Material
     rule: str = "walton"
-    phi: float = 0.166
-    radius: float = 3.0e-3
-    mass: float = 4.6e-4
+    phi: float = PAPER_PHI
+    radius: float = PAPER_RADIUS
+    mass: float = PAPER_MASS
     drive: float = 0.0
     dim: int = 2
     majorant_factor: float = 1.0
@@ -131,7 +96,7 @@ class HomogeneousGas:
     @property
     def kappa(self) -> float:
         """Collision frequency per unit relative speed, ``n sigma^(d-1) g2 k_d`` (1/m)."""
-        return _kappa(self.phi, self.radius, self.dim)
+        return enskog_kappa(self.phi, self.radius, self.dim)
 
     def collision_frequency(self, T_tr):
         """Maxwellian Enskog collision frequency per particle at ``T_tr`` (1/s)."""
@@ -176,7 +141,7 @@ class HomogeneousGas:
         m = self.material
         re2 = m.e**2 - m.q * (1.0 - m.beta0**2) / (1.0 + 2.0 * m.q - m.beta0)
         loss = max(1.0 - re2, 1e-3)
-        nu1 = self.kappa * _MEAN_REL_SPEED[self.dim] / math.sqrt(self.mass)
+        nu1 = self.kappa * MEAN_REL_SPEED[self.dim] / math.sqrt(self.mass)
         return (self.drive * self.dim / (loss * nu1)) ** (2.0 / 3.0)
 
 
