@@ -82,20 +82,29 @@ def test_moving_wall_kinematics(vn, vt, wall_v, alpha, w, sign):
 
 
 def _kernel_params(amp, omega, dt, alpha):
-    from granmf._jax import jnp
+    """Kernel parameters of a smooth-walled 6 x 6.8 cm cell (the numbers the walls use; the
+    others are zero)."""
+    import dataclasses
 
-    p = {"width": 0.06, "height": 0.068, "radius": RADIUS, "mass": MASS, "q": Q,
-         "inertia": INERTIA, "alpha": alpha, "amp": amp, "omega": omega, "dt": dt}  # fmt: skip
-    return {k: jnp.asarray(v, dtype=jnp.float64) for k, v in p.items()}
+    from granmf.dsmc.cell import CellParams
+
+    static = {"n_steps": 1, "n_bins": 4, "n_hist": 4, "nx": 1, "ny": 1, "rule": "walton",
+              "wall_rule": "smooth", "slots": 16, "max_rounds": 24, "index_bits": 8,
+              "root_iterations": 6}  # fmt: skip
+    numbers = {"width": 0.06, "height": 0.068, "radius": RADIUS, "mass": MASS, "q": Q,
+               "inertia": INERTIA, "alpha": alpha, "amp": amp, "omega": omega,
+               "dt": dt}  # fmt: skip
+    zero = {f.name: 0.0 for f in dataclasses.fields(CellParams) if f.name not in static}
+    return CellParams(**static, **{**zero, **numbers}).as_arrays()
 
 
 def _walls(state, p):
     from granmf._jax import jax, jnp
     from granmf.dsmc._cell_step import _horizontal_walls
+    from granmf.dsmc.cell import CellState
 
-    cfg = {"slots": 16, "max_rounds": 24, "wall_rule": "smooth", "root_iterations": 6}
-    st_ = {k: jnp.asarray(v) for k, v in state.items()}
-    return jax.jit(lambda s: _horizontal_walls(s, 0.0, p, cfg))(st_)
+    st_ = CellState(**{k: jnp.asarray(v) for k, v in state.items()}, key=None, step=None)
+    return jax.jit(lambda s: _horizontal_walls(s, 0.0, p))(st_)
 
 
 def test_kernel_wall_at_rest_reflects_elastically():

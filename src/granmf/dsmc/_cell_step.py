@@ -32,12 +32,81 @@ from __future__ import annotations
 
 import functools
 import math
+from dataclasses import dataclass
+
+import equinox as eqx
 
 from .._jax import jax, jnp
 from ..collision import collide
 from ..models import pair_correlation
 from ..walls import wall_collision
 from .normals import sample_normals  # the hard-disk normal density |g.n| (issue 5)
+
+
+class CellParams(eqx.Module):
+    """Parameters of the compiled cell step (a pytree; built by :func:`granmf.dsmc.cell.run`).
+
+    Static (part of the compiled program): ``n_steps`` per chunk, ``n_bins``, ``n_hist``, the
+    collision-cell grid ``nx`` x ``ny``, ``rule``, ``wall_rule``, ``slots`` and
+    ``max_rounds`` of the wall loop, ``index_bits`` of the sort key, ``root_iterations``.
+    Numbers (SI; float64 arrays inside ``jit``): ``width``, ``height``, ``radius`` (m),
+    ``mass`` (kg), ``q``, ``inertia`` (kg m^2), ``e``, ``beta0``, ``mu``, ``alpha`` (walls),
+    ``wall_beta0``, ``wall_mu``, ``amp`` (m), ``omega`` (rad/s), ``dt`` (s), ``weight``,
+    ``hot_layer`` (m), ``v_range`` (m/s), ``w_range`` (rad/s), ``phi_cap``, ``transfer`` (m).
+    """
+
+    n_steps: int = eqx.field(static=True)
+    n_bins: int = eqx.field(static=True)
+    n_hist: int = eqx.field(static=True)
+    nx: int = eqx.field(static=True)
+    ny: int = eqx.field(static=True)
+    rule: str = eqx.field(static=True)
+    wall_rule: str = eqx.field(static=True)
+    slots: int = eqx.field(static=True)
+    max_rounds: int = eqx.field(static=True)
+    index_bits: int = eqx.field(static=True)
+    root_iterations: int = eqx.field(static=True)
+    width: jax.Array
+    height: jax.Array
+    radius: jax.Array
+    mass: jax.Array
+    q: jax.Array
+    inertia: jax.Array
+    e: jax.Array
+    beta0: jax.Array
+    mu: jax.Array
+    alpha: jax.Array
+    wall_beta0: jax.Array
+    wall_mu: jax.Array
+    amp: jax.Array
+    omega: jax.Array
+    dt: jax.Array
+    weight: jax.Array
+    hot_layer: jax.Array
+    v_range: jax.Array
+    w_range: jax.Array
+    phi_cap: jax.Array
+    transfer: jax.Array
+
+    def as_arrays(self) -> CellParams:
+        """The same parameters with every number a float64 array (the jit argument)."""
+        return jax.tree_util.tree_map(lambda v: jnp.asarray(v, dtype=jnp.float64), self)
+
+
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class CellState:
+    """State of the simulated cell (a pytree): lab-frame positions ``x``, ``y`` (m, shape
+    ``(n_sim,)``), velocities ``v`` (m/s, ``(n_sim, 2)``), angular velocities ``w`` (rad/s),
+    the ``jax.random`` key and the step counter ``step`` (time = ``step * dt``)."""
+
+    x: jax.Array
+    y: jax.Array
+    v: jax.Array
+    w: jax.Array
+    key: jax.Array
+    step: jax.Array
+
 
 #: quantities summed per y bin: count, vx^2, vy^2, w^2, |vy|, vx, vy
 N_BIN_FIELDS = 7
@@ -48,29 +117,29 @@ N_ENERGY = 3
 
 
 def _kinetic(v, w, p):
-    return 0.5 * p["mass"] * jnp.sum(v * v, axis=-1) + 0.5 * p["inertia"] * w * w
+    return 0.5 * p.mass * jnp.sum(v * v, axis=-1) + 0.5 * p.inertia * w * w
 
 
 def _wall_kw(p, wall_rule):
     """Keyword arguments of :func:`granmf.walls.wall_collision` for the wall rule."""
     if wall_rule == "smooth":
-        return {"restitution": p["alpha"]}
-    return {"restitution": p["alpha"], "beta0": p["wall_beta0"], "mu": p["wall_mu"], "rough": True}
+        return {"restitution": p.alpha}
+    return {"restitution": p.alpha, "beta0": p.wall_beta0, "mu": p.wall_mu, "rough": True}
 
 
 def _wall_y(t, p):
     """Lab-frame offset of the cell ``A sin(omega t)`` (m) and its velocity (m/s)."""
-    ph = p["omega"] * t
-    return p["amp"] * jnp.sin(ph), p["amp"] * p["omega"] * jnp.cos(ph)
+    ph = p.omega * t
+    return p.amp * jnp.sin(ph), p.amp * p.omega * jnp.cos(ph)
 
 
-def _horizontal_walls(st, t0, p, cfg):
+def _horizontal_walls(st, t0, p):
     """Free flight over one step with exact collisions on the moving top/bottom walls."""
-    dt = p["dt"]
-    lo_c, hi_c = p["radius"], p["height"] - p["radius"]  # contact positions in the cell frame
-    n = st["x"].shape[0]
-    slots, rounds = cfg["slots"], cfg["max_rounds"]
-    wall_kw = _wall_kw(p, cfg["wall_rule"])
+    dt = p.dt
+    lo_c, hi_c = p.radius, p.height - p.radius  # contact positions in the cell frame
+    n = st.x.shape[0]
+    slots, rounds = p.slots, p.max_rounds
+    wall_kw = _wall_kw(p, p.wall_rule)
     off_end, _ = _wall_y(t0 + dt, p)
 
     def penetrating(s):
@@ -102,14 +171,14 @@ def _horizontal_walls(st, t0, p, cfg):
         off0, vw0 = _wall_y(t0 + s0, p)
         h0 = ny * (y0 - contact - off0)
         h1 = ny * (v0[:, 1] - vw0)
-        h2 = ny * 0.5 * p["omega"] ** 2 * off0  # -(1/2) d^2 y_wall / dt^2 = +(1/2) omega^2 off
+        h2 = ny * 0.5 * p.omega**2 * off0  # -(1/2) d^2 y_wall / dt^2 = +(1/2) omega^2 off
         disc = jnp.maximum(h1 * h1 - 4.0 * h2 * h0, 0.0)
         # the root of h0 + h1 u + h2 u^2 that continues from u = 0 (stable form)
         den = -h1 + jnp.sqrt(disc)
         u = jnp.where(den > 0.0, 2.0 * h0 / jnp.where(den > 0.0, den, 1.0), 0.0)
         lo, hi = s0, jnp.full_like(s0, dt)
         tau = jnp.clip(s0 + u, lo, hi)
-        for _ in range(cfg["root_iterations"]):
+        for _ in range(p.root_iterations):
             ht = h(tau)
             inside = ht < 0.0
             lo, hi = jnp.where(inside, lo, tau), jnp.where(inside, tau, hi)
@@ -122,7 +191,7 @@ def _horizontal_walls(st, t0, p, cfg):
         _, vw = _wall_y(t0 + a, p)
         normal = jnp.stack([jnp.zeros_like(ny), ny], axis=-1)
         wall_v = jnp.stack([jnp.zeros_like(vw), vw], axis=-1)
-        v1, w1 = wall_collision(v0, w0, wall_v, normal, q=p["q"], radius=p["radius"], **wall_kw)
+        v1, w1 = wall_collision(v0, w0, wall_v, normal, q=p.q, radius=p.radius, **wall_kw)
         de = jnp.where(valid, _kinetic(v1, w1, p) - _kinetic(v0, w0, p), 0.0)
         new = {
             "x": s["x"].at[idx].set(x0 + v0[:, 0] * (a - s0), mode="drop"),
@@ -137,7 +206,7 @@ def _horizontal_walls(st, t0, p, cfg):
         _, pen, k, _, _ = carry
         return jnp.any(pen) & (k < rounds)
 
-    s = {"x": st["x"], "y": st["y"], "v": st["v"], "w": st["w"], "s": jnp.zeros(n)}
+    s = {"x": st.x, "y": st.y, "v": st.v, "w": st.w, "s": jnp.zeros(n)}
     init = (s, penetrating(s), 0, jnp.zeros(()), jnp.zeros((), jnp.int64))
     s, pen, _, e_in, n_hit = jax.lax.while_loop(cond, body, init)
     # what is still penetrating after max_rounds rides on the wall
@@ -147,16 +216,16 @@ def _horizontal_walls(st, t0, p, cfg):
     y_fix = jnp.where(bottom, lo_c, hi_c) + off_end
     vy = s["v"][:, 1]
     vy_fix = jnp.where(pen, vw_end, vy)
-    e_clamp = jnp.sum(jnp.where(pen, 0.5 * p["mass"] * (vy_fix**2 - vy**2), 0.0))
+    e_clamp = jnp.sum(jnp.where(pen, 0.5 * p.mass * (vy_fix**2 - vy**2), 0.0))
     s["y"] = jnp.where(pen, y_fix, y_end)
     s["v"] = s["v"].at[:, 1].set(vy_fix)
     return s, e_in + e_clamp, n_hit, jnp.sum(pen)
 
 
-def _lateral_walls(s, t0, p, cfg):
+def _lateral_walls(s, t0, p):
     """Collisions with the fixed lateral walls ``x = a`` and ``x = d_h - a`` (cell frame)."""
-    dt = p["dt"]
-    lo_c, hi_c = p["radius"], p["width"] - p["radius"]
+    dt = p.dt
+    lo_c, hi_c = p.radius, p.width - p.radius
     x_end = s["x"] + s["v"][:, 0] * (dt - s["s"])
     left, right = x_end < lo_c, x_end > hi_c
     hit = left | right
@@ -172,9 +241,9 @@ def _lateral_walls(s, t0, p, cfg):
         s["w"],
         wall_v,
         normal,
-        q=p["q"],
-        radius=p["radius"],
-        **_wall_kw(p, cfg["wall_rule"]),
+        q=p.q,
+        radius=p.radius,
+        **_wall_kw(p, p.wall_rule),
     )
     v1 = jnp.where(hit[:, None], v1, s["v"])
     w1 = jnp.where(hit, w1, s["w"])
@@ -185,18 +254,18 @@ def _lateral_walls(s, t0, p, cfg):
     return x, y, v1, w1, de, jnp.sum(hit)
 
 
-def _pair_collisions(x, y_rel, v, w, key, p, cfg):
+def _pair_collisions(x, y_rel, v, w, key, p):
     """DSMC collisions by random pairing inside cells of size <= sigma/2 (module docstring).
 
     Returns the new velocities, the displacements of the collided particles (collisional
     transfer, see below) and the tallies.
     """
     n = x.shape[0]
-    nx, ny = cfg["nx"], cfg["ny"]
-    ib, rb = cfg["index_bits"], 20
-    a = p["radius"]
-    dx = (p["width"] - 2.0 * a) / nx
-    dy = (p["height"] - 2.0 * a) / ny
+    nx, ny = p.nx, p.ny
+    ib, rb = p.index_bits, 20
+    a = p.radius
+    dx = (p.width - 2.0 * a) / nx
+    dy = (p.height - 2.0 * a) / ny
     area = dx * dy
     ix = jnp.clip(jnp.floor((x - a) / dx), 0, nx - 1).astype(jnp.int64)
     iy = jnp.clip(jnp.floor((y_rel - a) / dy), 0, ny - 1).astype(jnp.int64)
@@ -224,11 +293,11 @@ def _pair_collisions(x, y_rel, v, w, key, p, cfg):
     block = sum(block[di : di + ny, dj : dj + nx] for di in range(3) for dj in range(3))
     inside = jnp.pad(jnp.ones((ny, nx)), 1)
     n_cells = sum(inside[di : di + ny, dj : dj + nx] for di in range(3) for dj in range(3))
-    phi_block = (block / n_cells).reshape(-1) * p["weight"] * math.pi * a * a / area
-    phi = jnp.minimum(phi_block[cs], p["phi_cap"])
+    phi_block = (block / n_cells).reshape(-1) * p.weight * math.pi * a * a / area
+    phi = jnp.minimum(phi_block[cs], p.phi_cap)
     pairs = jnp.maximum(jnp.floor(mf / 2.0), 1.0)
-    prob = mf * (mf - 1.0) / (2.0 * pairs) * p["weight"] * pair_correlation(phi, dim=2)
-    prob = prob * 2.0 * a * g_abs * p["dt"] / area
+    prob = mf * (mf - 1.0) / (2.0 * pairs) * p.weight * pair_correlation(phi, dim=2)
+    prob = prob * 2.0 * a * g_abs * p.dt / area
     u = bits[1].astype(v.dtype) * 2.0**-32
     accept = first & (u < prob)
     # given acceptance, u / prob is uniform on [0, 1): reuse it for the impact parameter
@@ -240,12 +309,12 @@ def _pair_collisions(x, y_rel, v, w, key, p, cfg):
         w[i],
         w[j],
         normal,
-        e=p["e"],
-        beta0=p["beta0"],
-        mu=p["mu"],
-        q=p["q"],
+        e=p.e,
+        beta0=p.beta0,
+        mu=p.mu,
+        q=p.q,
         radius=a,
-        rule=cfg["rule"],
+        rule=p.rule,
     )
     de = (
         _kinetic(vi, wi, p)
@@ -260,7 +329,7 @@ def _pair_collisions(x, y_rel, v, w, key, p, cfg):
     # collisional transfer (consistent Boltzmann algorithm): particle 1 of the pair moves by
     # +delta n, particle 2 by -delta n, delta = sigma (1 + e) / (2 e), so that the momentum
     # carried, delta n (p1' - p2'), equals the contact virial sigma n dp1 on average
-    shift = p["transfer"] * normal
+    shift = p.transfer * normal
     disp = jnp.zeros((n, 2)).at[ii].set(shift, mode="drop").at[jj].set(-shift, mode="drop")
     overflow = jnp.sum(first & (prob > 1.0))
     return v, w, disp, jnp.sum(jnp.where(accept, de, 0.0)), jnp.sum(accept), overflow
@@ -268,26 +337,26 @@ def _pair_collisions(x, y_rel, v, w, key, p, cfg):
 
 def _keep_inside(x, y_rel, p):
     """Mirror positions pushed beyond the walls by the collisional transfer back inside."""
-    a = p["radius"]
+    a = p.radius
 
     def fold(z, hi):
         z = jnp.where(z < a, 2.0 * a - z, z)
         z = jnp.where(z > hi, 2.0 * hi - z, z)
         return jnp.clip(z, a, hi)
 
-    return fold(x, p["width"] - a), fold(y_rel, p["height"] - a)
+    return fold(x, p.width - a), fold(y_rel, p.height - a)
 
 
-def _sample(y_rel, v, w, p, cfg):
+def _sample(y_rel, v, w, p):
     """Per-step sums: y-bin profiles, cold-zone moments, cold-zone histograms, hot count."""
-    nb, nh = cfg["n_bins"], cfg["n_hist"]
-    height = p["height"]
+    nb, nh = p.n_bins, p.n_hist
+    height = p.height
     vx, vy = v[:, 0], v[:, 1]
     ones = jnp.ones_like(vx)
     fields = jnp.stack([ones, vx * vx, vy * vy, w * w, jnp.abs(vy), vx, vy], axis=-1)
     b = jnp.clip(jnp.floor(y_rel / height * nb), 0, nb - 1).astype(jnp.int32)
     bins = jax.ops.segment_sum(fields, b, num_segments=nb)
-    hh = p["hot_layer"]
+    hh = p.hot_layer
     cold = (y_rel >= hh) & (y_rel <= height - hh)
     coldf = jnp.where(cold[:, None], fields[:, :N_COLD_FIELDS], 0.0).sum(axis=0)
     hot = jnp.sum(~cold).astype(v.dtype)
@@ -298,23 +367,25 @@ def _sample(y_rel, v, w, p, cfg):
         k = jnp.where(inside, k, nh).astype(jnp.int32)  # bin nh: outside (or not cold)
         return jax.ops.segment_sum(ones, k, num_segments=nh + 1)[:nh]
 
-    hists = jnp.stack([hist(vx, p["v_range"]), hist(vy, p["v_range"]), hist(w, p["w_range"])])
+    hists = jnp.stack([hist(vx, p.v_range), hist(vy, p.v_range), hist(w, p.w_range)])
     return bins, coldf, hists, hot
 
 
-def _step(carry, _, p, cfg):
+def step_kernel(carry, _, p: CellParams):
+    """One time step of the cell: the scan body ``((state, tallies), None) -> ...``, shared by
+    :func:`run_chunk` and :func:`granmf.dsmc.cell.step`."""
     st, acc = carry
-    t0 = st["step"] * p["dt"]
-    s, e_wall, n_wall, n_clamp = _horizontal_walls(st, t0, p, cfg)
-    x, y, v, w, e_lat, n_lat = _lateral_walls(s, t0, p, cfg)
-    off, _ = _wall_y(t0 + p["dt"], p)
+    t0 = st.step * p.dt
+    s, e_wall, n_wall, n_clamp = _horizontal_walls(st, t0, p)
+    x, y, v, w, e_lat, n_lat = _lateral_walls(s, t0, p)
+    off, _ = _wall_y(t0 + p.dt, p)
     y_rel = y - off
-    key, sub = jax.random.split(st["key"])
-    v, w, disp, e_pp, n_pp, n_over = _pair_collisions(x, y_rel, v, w, sub, p, cfg)
+    key, sub = jax.random.split(st.key)
+    v, w, disp, e_pp, n_pp, n_over = _pair_collisions(x, y_rel, v, w, sub, p)
     x, y_rel = _keep_inside(x + disp[:, 0], y_rel + disp[:, 1], p)
     y = y_rel + off
-    bins, coldf, hists, hot = _sample(y_rel, v, w, p, cfg)
-    st = {"x": x, "y": y, "v": v, "w": w, "key": key, "step": st["step"] + 1}
+    bins, coldf, hists, hot = _sample(y_rel, v, w, p)
+    st = CellState(x=x, y=y, v=v, w=w, key=key, step=st.step + 1)
     acc = {
         "bins": acc["bins"] + bins,
         "cold": acc["cold"] + coldf,
@@ -326,29 +397,31 @@ def _step(carry, _, p, cfg):
     return (st, acc), None
 
 
-def zero_tallies(cfg):
+def zero_tallies(p):
     """The per-chunk accumulators, all zero."""
     return {
-        "bins": jnp.zeros((cfg["n_bins"], N_BIN_FIELDS)),
+        "bins": jnp.zeros((p.n_bins, N_BIN_FIELDS)),
         "cold": jnp.zeros(N_COLD_FIELDS),
-        "hist": jnp.zeros((3, cfg["n_hist"])),
+        "hist": jnp.zeros((3, p.n_hist)),
         "hot": jnp.zeros(()),
         "energy": jnp.zeros(N_ENERGY),
         "counts": jnp.zeros(5, jnp.int64),
     }
 
 
-@functools.lru_cache(maxsize=16)
-def chunk_function(cfg_items):
-    """Jitted ``(state, params) -> (state, tallies)`` for ``n_steps`` steps (cached per cfg)."""
-    cfg = dict(cfg_items)
+@jax.jit
+def run_chunk(state: CellState, p: CellParams):
+    """``p.n_steps`` steps of :func:`step_kernel`: ``(state, tallies)`` with the per-chunk sums
+    and the final kinetic energy ``e_kin`` (J per simulation particle weight 1)."""
+    step = functools.partial(step_kernel, p=p)
+    (state, acc), _ = jax.lax.scan(step, (state, zero_tallies(p)), None, p.n_steps)
+    e_end = jnp.sum(_kinetic(state.v, state.w, p))
+    acc["e_kin"] = e_end
+    return state, acc
 
-    @jax.jit
-    def chunk(state, p):
-        step = functools.partial(_step, p=p, cfg=cfg)
-        (state, acc), _ = jax.lax.scan(step, (state, zero_tallies(cfg)), None, cfg["n_steps"])
-        e_end = jnp.sum(_kinetic(state["v"], state["w"], p))
-        acc["e_kin"] = e_end
-        return state, acc
 
-    return chunk
+@jax.jit
+def one_step(state: CellState, p: CellParams):
+    """One :func:`step_kernel` step: ``(state, tallies)`` of that step."""
+    (state, acc), _ = step_kernel((state, zero_tallies(p)), None, p)
+    return state, acc

@@ -53,16 +53,21 @@ from ..fluxbalance import flux_balance_check
 from ..models import pair_correlation
 from ..params import ParameterError, check_range
 from ..walls import wall_collision
+from ._cell_step import CellParams, CellState, one_step, run_chunk
 from .cell_result import CROSSING_NORMS, VibratedCellResult, analyse, crossing_hot_layer
 
 __all__ = [
     "WALL_RULES",
+    "CellParams",
+    "CellState",
     "VibratedCellResult",
     "crossing_hot_layer",
     "flux_balance_check",
+    "init",
     "run",
     "run_table1_case",
     "run_vibrated_cell",
+    "step",
     "wall_collision",
 ]
 
@@ -153,7 +158,6 @@ def run(
     Returns a :class:`VibratedCellResult`.
     """
     from .._jax import jax, jnp
-    from ._cell_step import chunk_function
     from ._checkpoint import run_chunked
 
     check_range("amplitude", amplitude, 0.0, math.inf, lo_open=True, hi_open=True)
@@ -212,38 +216,22 @@ def run(
     mass, q = cell.mass, cell.q
     inertia = q * mass * a * a
 
-    par = {
-        "width": cell.width, "height": cell.height, "radius": a, "mass": mass, "q": q,
-        "inertia": inertia, "e": cell.restitution, "beta0": cell.beta0, "mu": cell.mu,
-        "alpha": cell.wall_restitution, "wall_beta0": wall_beta0, "wall_mu": wall_mu,
-        "amp": amplitude, "omega": omega, "dt": dt, "weight": weight, "hot_layer": hot_layer,
-        "v_range": 4.0 * a_omega, "w_range": 2.0 * a_omega / a, "phi_cap": phi_cap,
-        "transfer": cell.diameter * (1 + cell.restitution) / (2 * cell.restitution)
+    par = CellParams(
+        width=cell.width, height=cell.height, radius=a, mass=mass, q=q,
+        inertia=inertia, e=cell.restitution, beta0=cell.beta0, mu=cell.mu,
+        alpha=cell.wall_restitution, wall_beta0=wall_beta0, wall_mu=wall_mu,
+        amp=amplitude, omega=omega, dt=dt, weight=weight, hot_layer=hot_layer,
+        v_range=4.0 * a_omega, w_range=2.0 * a_omega / a, phi_cap=phi_cap,
+        transfer=cell.diameter * (1 + cell.restitution) / (2 * cell.restitution)
         if collisional_transfer else 0.0,
-    }  # fmt: skip
-    cfg = (
-        ("n_steps", steps_per_chunk), ("n_bins", n_bins), ("n_hist", n_hist), ("nx", nx),
-        ("ny", ny), ("rule", rule), ("wall_rule", wall),
-        ("slots", max(16, n_sim // 64)), ("max_rounds", 24),
-        ("index_bits", max(1, (n_sim - 1).bit_length())), ("root_iterations", 6),
+        n_steps=steps_per_chunk, n_bins=n_bins, n_hist=n_hist, nx=nx,
+        ny=ny, rule=rule, wall_rule=wall,
+        slots=max(16, n_sim // 64), max_rounds=24,
+        index_bits=max(1, (n_sim - 1).bit_length()), root_iterations=6,
     )  # fmt: skip
-    chunk = chunk_function(cfg)
-    p = {k: jnp.asarray(v, dtype=jnp.float64) for k, v in par.items()}
-
-    # initial state: uniform positions, Gaussian velocities of rms A omega / 2 per component
-    k_x, k_y, k_v, k_w, k_run = jax.random.split(key, 5)
-    v0 = 0.5 * a_omega
-    state = {
-        "x": jax.random.uniform(k_x, (n_sim,), minval=a, maxval=cell.width - a),
-        "y": jax.random.uniform(k_y, (n_sim,), minval=a, maxval=cell.height - a),
-        "v": v0 * jax.random.normal(k_v, (n_sim, 2)),
-        "w": 0.3 * v0 / a * jax.random.normal(k_w, (n_sim,)),
-        "key": k_run,
-        "step": jnp.zeros((), jnp.int64),
-    }
-    e_start = float(
-        jnp.sum(0.5 * mass * state["v"] ** 2) + jnp.sum(0.5 * inertia * state["w"] ** 2)
-    )
+    p = par.as_arrays()
+    state = init(par, key, n_sim)
+    e_start = float(jnp.sum(0.5 * mass * state.v**2) + jnp.sum(0.5 * inertia * state.w**2))
 
     params = {
         "cell": cell.as_dict(), "amplitude": amplitude, "frequency": frequency,
@@ -259,7 +247,7 @@ def run(
     }  # fmt: skip
 
     res = run_chunked(
-        lambda s, i: chunk(s, p),
+        lambda s, i: run_chunk(s, p),
         state,
         n_transient + n_measure,
         checkpoint=checkpoint,
@@ -273,6 +261,32 @@ def run(
             raise KeyboardInterrupt
         raise ParameterError("duration", duration, "long enough for two measured chunks")
     return analyse(res.outputs, n_transient, done, par, params, e_start, res.interrupted)
+
+
+def init(params: CellParams, key, n_sim: int) -> CellState:
+    """Initial state of ``n_sim`` simulation particles: positions uniform in the accessible
+    region of the centres, Gaussian velocities of rms ``A omega / 2`` per component, angular
+    velocities of rms ``0.3 A omega / (2 a)``; ``key`` a ``jax.random`` key."""
+    from .._jax import jax, jnp
+
+    a, a_omega = params.radius, params.amp * params.omega
+    k_x, k_y, k_v, k_w, k_run = jax.random.split(key, 5)
+    v0 = 0.5 * a_omega
+    return CellState(
+        x=jax.random.uniform(k_x, (n_sim,), minval=a, maxval=params.width - a),
+        y=jax.random.uniform(k_y, (n_sim,), minval=a, maxval=params.height - a),
+        v=v0 * jax.random.normal(k_v, (n_sim, 2)),
+        w=0.3 * v0 / a * jax.random.normal(k_w, (n_sim,)),
+        key=k_run,
+        step=jnp.zeros((), jnp.int64),
+    )
+
+
+def step(params: CellParams, state: CellState) -> tuple[CellState, dict]:
+    """Advance the cell by one time step ``params.dt`` (the kernel :func:`run` scans):
+    ``(state, tallies)`` with the step's profile, cold-zone, histogram, energy (J per
+    simulation particle) and event-count sums.  Jitted."""
+    return one_step(state, params.as_arrays())
 
 
 def run_table1_case(case, key, **kwargs) -> VibratedCellResult:

@@ -246,9 +246,9 @@ def analyse(out, n_transient, done, par, params, e_start, interrupted):
     bins, cold, hist, hot = (batched(out[k]) for k in ("bins", "cold", "hist", "hot"))
     energy, counts = batched(out["energy"]), batched(out["counts"])
     steps = params["steps_per_chunk"] * per_batch  # steps per batch
-    t_batch = steps * par["dt"]
-    w, mass, inertia, a = par["weight"], par["mass"], par["inertia"], par["radius"]
-    height, width = par["height"], par["width"]
+    t_batch = steps * par.dt
+    w, mass, inertia, a = par.weight, par.mass, par.inertia, par.radius
+    height, width = par.height, par.width
     nb = params["n_bins"]
     edges = np.linspace(0.0, height, nb + 1)
     y = 0.5 * (edges[1:] + edges[:-1])
@@ -300,7 +300,7 @@ def analyse(out, n_transient, done, par, params, e_start, interrupted):
 
     dists = {}
     for k, (name, umax) in enumerate(
-        (("vx", par["v_range"]), ("vy", par["v_range"]), ("w", par["w_range"]))
+        (("vx", par.v_range), ("vy", par.v_range), ("w", par.w_range))
     ):
         he = np.linspace(-umax, umax, params["n_hist"] + 1)
         centres = 0.5 * (he[1:] + he[:-1])
