@@ -51,3 +51,17 @@ def assert_statistically_close(estimate, expected, stderr, *, n_sigma: float = 5
         f"deviation {dev} exceeds {n_sigma} standard errors {stderr} (+ floor {floor}): "
         f"estimate {estimate}, expected {expected}"
     )
+
+
+def notebook_outputs(nb) -> tuple[str, int]:
+    """The printed text of an executed notebook's code cells and its number of PNG figures."""
+    text, images = [], 0
+    for cell in nb.cells:
+        if cell.cell_type != "code":
+            continue
+        for out in cell.get("outputs", []):
+            text.append(out.get("text", ""))
+            data = out.get("data", {})
+            text.append(data.get("text/plain", "") if "image/png" not in data else "")
+            images += "image/png" in data
+    return "".join(text), images

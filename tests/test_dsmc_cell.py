@@ -255,4 +255,20 @@ def test_bad_input(kwargs, key):
 
 
 def test_notebook_runs():
-    run_notebook("05_vibrated_cell.ipynb")
+    """Key numbers of notebook 05 (fast mode): the energy balance closes (injected = dissipated
+    within 5 standard errors, bookkeeping at rounding level), T_y > T_x in every run, N_H in
+    [0, N/2]; three figures."""
+    import re
+
+    from helpers import notebook_outputs
+
+    text, images = notebook_outputs(run_notebook("05_vibrated_cell.ipynb"))
+    assert images == 3
+    bal, bal_err, closure = map(float, re.search(
+        r"balance\s+([-\d.]+) ± ([\d.]+) mW\s+closure ([\d.e+-]+) J", text).groups())  # fmt: skip
+    assert_statistically_close(bal, 0.0, bal_err)
+    assert closure < 1e-15
+    ratios = [float(x) for x in re.findall(r"\|\s+([\d.]+) ± [\d.]+\s+[\d.]+ \|", text)]
+    assert len(ratios) == 2 and all(r > 1 for r in ratios)
+    n_hot = float(re.search(r"N_H \(H_H = 9 mm\) = ([\d.]+)", text).group(1))
+    assert 0 < n_hot < 12

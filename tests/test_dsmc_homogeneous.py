@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import functools
 import math
+import re
 
 import numpy as np
 import pytest
@@ -272,9 +273,12 @@ def test_free_cooling_follows_the_ode():
 
 def test_free_cooling_reaches_haff_law():
     """Late free cooling (~60 collisions per particle): Haff's law T_tr^-1/2 = s t + c holds
-    (the same slope in both halves of the window), T_tr/T_rot is stationary; the
-    DSMC slope and ratio are printed against the mean field's asymptotic values
-    G (A - B r_c)/2 and cooling_ratio("A") with their standard errors and the measured a2.
+    (the same slope in both halves of the window), T_tr/T_rot is stationary, and the DSMC
+    slope and ratio agree with the mean field's asymptotic values G (A - B r_c)/2 and
+    cooling_ratio("A") within 5 standard errors (over the 4 replicas) plus 5 % of the mean
+    field: the translation-rotation correlation the mean field neglects raises both (slope
+    +3.3...3.6 % in docs/dsmc.md's longer runs, +4.6 +- 0.3 % in this run; ratio +2...3 %),
+    the measured a2 accounts for < 1 %.
     """
     res = cooling(300)
     late = slice(150, None)
@@ -296,10 +300,14 @@ def test_free_cooling_reaches_haff_law():
     haff = mf.collision_prefactor() * (coeff.A - coeff.B * r_c) / 2.0
     d = 2
     a2 = d / (d + 2) * res.v4[late] / (res.T_tr[late] * d / res.gas.mass) ** 2 - 1
+    slope_err = np.std(slopes, ddof=1) / 2
+    assert_statistically_close(np.mean(slopes), haff, slope_err, floor=0.05 * haff)
+    ratio_err = ratio.mean(axis=0).std(ddof=1) / 2
+    assert_statistically_close(ratio.mean(), 1 / r_c, ratio_err, floor=0.05 / r_c)
     print(
-        f"Haff slope DSMC {np.mean(slopes):.4g} +- {np.std(slopes, ddof=1) / 2:.2g}, "
+        f"Haff slope DSMC {np.mean(slopes):.4g} +- {slope_err:.2g}, "
         f"mean field {haff:.4g} ({np.mean(slopes) / haff - 1:+.2%}); T_tr/T_rot DSMC "
-        f"{ratio.mean():.4f} +- {ratio.mean(axis=0).std(ddof=1) / 2:.4f}, mean field "
+        f"{ratio.mean():.4f} +- {ratio_err:.4f}, mean field "
         f"{1 / r_c:.4f}; a2 {a2.mean():+.4f}"
     )
 
@@ -521,6 +529,26 @@ def test_bad_input_is_refused(make, name):
 
 
 def test_notebook_runs():
-    from helpers import run_notebook
+    """Key numbers of notebook 04 (fast mode): each DSMC ratio within 5 standard errors plus
+    the documented 3 % translation-rotation excess (docs/dsmc.md) of its exact mean field, at
+    the paper's material and along mu; the late cooling ratio near model A's; three figures."""
+    from helpers import notebook_outputs, run_notebook
 
-    run_notebook("04_dsmc_homogeneous.ipynb")
+    text, images = notebook_outputs(run_notebook("04_dsmc_homogeneous.ipynb"))
+    assert images == 3
+    exact = {"constant": "A", "walton-translational": "D", "walton": "E"}
+    for rule, model in exact.items():
+        r, err = map(float, re.search(rf"DSMC {rule}\s+([\d.]+) ± ([\d.]+)", text).groups())
+        theory = models.steady_state_ratio(model, e=0.64, beta0=0.7, mu=0.14)
+        assert_statistically_close(r, theory, err, floor=0.03 * theory)
+    rows = re.findall(r"^\s+([\d.]+)\s+([\d.]+) ± ([\d.]+)\s+([\d.]+) ± ([\d.]+)\s+", text, re.M)
+    assert len(rows) == 3
+    for mu, d, d_err, w, w_err in (map(float, row) for row in rows):
+        for value, err, model in ((d, d_err, "D"), (w, w_err, "E")):
+            theory = models.steady_state_ratio(model, e=0.64, beta0=0.7, mu=mu)
+            assert_statistically_close(value, theory, err, floor=0.03 * theory)
+    late, late_err = map(
+        float, re.search(r"late T_tr/T_rot: DSMC ([\d.]+) ± ([\d.]+)", text).groups()
+    )
+    cooling = models.cooling_ratio("A", e=0.9, beta0=0.4, mu=math.inf)
+    assert_statistically_close(late, cooling, late_err, floor=0.03 * cooling)

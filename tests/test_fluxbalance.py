@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import subprocess
 import sys
 
@@ -786,4 +787,17 @@ def test_cli_subprocess():
 
 
 def test_notebook_runs():
-    run_notebook("03_flux_balance.ipynb")
+    """Key numbers of notebook 03: r_e of Eq. (14), the fit recovering its true N_H within
+    5 standard errors, the moving wall injecting more than the fixed plane; five figures."""
+    from helpers import notebook_outputs
+
+    text, images = notebook_outputs(run_notebook("03_flux_balance.ipynb"))
+    assert images == 5
+    r_e = float(re.search(r"r_e \(Eq. 14\) = ([\d.]+)", text).group(1))
+    assert r_e == pytest.approx(fb.effective_restitution(0.64, 0.7, 0.5), abs=5e-5)
+    est, err, true = map(
+        float, re.search(r"N_H = ([\d.]+) ± ([\d.]+)  \(true ([\d.]+)\)", text).groups()
+    )
+    assert_statistically_close(est, true, err)
+    gains = [float(g) for g in re.findall(r"T_y\(moving\) / T_y\(fixed plane\) = ([\d.]+)", text)]
+    assert len(gains) == 2 and all(g > 1 for g in gains)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import subprocess
 import sys
 import textwrap
@@ -401,7 +402,26 @@ def test_collision_prefactor_is_the_models_one():
 
 
 def test_notebook_runs_in_fast_mode():
-    nb = run_notebook("02_meanfield_dynamics.ipynb")
-    text = "".join(o.get("text", "") for c in nb.cells if c.cell_type == "code"
-                   for o in c.get("outputs", []))  # fmt: skip
-    assert "sweep vs root" in text and "cooling_ratio" in text
+    """The notebook's ODE, root and closed-form ratios agree (to the printed 5 decimals), the
+    free-cooling ratios approach models.cooling_ratio, and its three figures show."""
+    from helpers import notebook_outputs
+
+    text, images = notebook_outputs(run_notebook("02_meanfield_dynamics.ipynb"))
+    assert images == 3
+    rows = re.findall(r"^([A-E])\s+[\d.e+-]+\s+([\d.]+)\s+([\d.]+)\s+([\d.]+)$", text, re.M)
+    assert [r[0] for r in rows] == list("ABCDE")
+    from granmf.models import steady_state_ratio
+
+    for model, ode, root, closed in rows:
+        assert float(closed) == pytest.approx(
+            steady_state_ratio(model, e=0.64, beta0=0.7, mu=0.14), abs=5e-6
+        )
+        assert float(ode) == pytest.approx(float(closed), abs=2e-5)
+        assert float(root) == pytest.approx(float(closed), abs=2e-5)
+    cooling = re.findall(r"final T_tr/T_rot = ([\d.]+), cooling_ratio = ([\d.]+)", text)
+    assert len(cooling) == 2
+    for final, limit in cooling:  # late-time approach to Haff's state (finite t1)
+        assert float(final) == pytest.approx(float(limit), rel=2e-3)
+    pairs = re.search(r"sweep vs root at three grid points: \[(.*)\]", text).group(1)
+    for a, b in re.findall(r"'([\d.]+)/([\d.]+)'", pairs):
+        assert float(a) == pytest.approx(float(b), rel=1e-5)

@@ -11,6 +11,7 @@ closed forms) against the collision rule, independently.
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -502,4 +503,13 @@ def test_kernel_numpy_broadcasting():
 
 
 def test_notebook_01_runs():
-    run_notebook("01_models.ipynb")
+    """The notebook prints Table 2 as computed by granmf and shows its three figures."""
+    from helpers import notebook_outputs
+
+    text, images = notebook_outputs(run_notebook("01_models.ipynb"))
+    assert images == 3
+    for model in granmf.MODELS:
+        row = re.search(rf"^{model}\s+([\d.]+)\s+([\d.]+)", text, re.M)
+        computed = granmf.steady_state_ratio(model, **PAPER)
+        assert float(row.group(1)) == pytest.approx(computed, abs=5e-5)
+        assert float(row.group(2)) == granmf.PUBLISHED_TABLE2[model]

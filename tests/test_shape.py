@@ -1,0 +1,128 @@
+"""Code shape of ``src/granmf`` (issue 11): no import cycle, no private name imported from
+another module, no source file over 600 lines (the generated ``_coefficients.py`` excepted).
+
+The imports are read with :mod:`ast` (every ``import``/``from ... import`` anywhere in a
+module, including the lazy ones inside functions), so the test needs no import of granmf.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+MAX_LINES = 600
+GENERATED = {"_coefficients.py"}
+
+
+def _modules() -> dict[str, Path]:
+    """Dotted module name -> file (a package is named by its ``__init__.py``)."""
+    out = {}
+    for path in sorted((SRC / "granmf").rglob("*.py")):
+        parts = list(path.relative_to(SRC).with_suffix("").parts)
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        out[".".join(parts)] = path
+    return out
+
+
+MODULES = _modules()
+
+
+def _is_package(name: str) -> bool:
+    return MODULES[name].name == "__init__.py"
+
+
+def _imports(name: str):
+    """``(target module, imported name or None)`` of every granmf import in module ``name``."""
+    tree = ast.parse(MODULES[name].read_text(encoding="utf-8"))
+    package = name if _is_package(name) else name.rpartition(".")[0]
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name.split(".")[0] == "granmf":
+                    yield alias.name, None
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[: len(base) - (node.level - 1)]
+                target = ".".join(base + ([node.module] if node.module else []))
+            else:
+                target = node.module or ""
+            if target.split(".")[0] != "granmf":
+                continue
+            for alias in node.names:
+                sub = f"{target}.{alias.name}"
+                yield (sub, None) if sub in MODULES else (target, alias.name)
+
+
+def _graph() -> dict[str, set[str]]:
+    """Import edges between modules; importing from a package ``__init__`` (a re-export
+    hub) is not an edge, as in ``/work/shared/tools/shape_check.py``."""
+    edges = {m: set() for m in MODULES}
+    for m in MODULES:
+        for target, _ in _imports(m):
+            if target in MODULES and target != m and not _is_package(target):
+                edges[m].add(target)
+    return edges
+
+
+def _cycles(edges, is_package=_is_package) -> list[list[str]]:
+    cycles, state, stack = [], {}, []
+
+    def visit(u):
+        state[u] = 1
+        stack.append(u)
+        for v in sorted(edges[u]):
+            if state.get(v) == 1:
+                cycles.append([*stack[stack.index(v) :], v])
+            elif not state.get(v):
+                visit(v)
+        stack.pop()
+        state[u] = 2
+
+    for u in sorted(edges):
+        if not state.get(u) and not is_package(u):
+            visit(u)
+    return cycles
+
+
+def test_the_parser_sees_the_package():
+    assert {"granmf", "granmf.collision", "granmf.dsmc.homogeneous", "granmf.dsmc.cell"} <= set(
+        MODULES
+    )
+    # a known edge is found (relative import, two levels)
+    assert "granmf.collision" in _graph()["granmf.dsmc.kernel"]
+
+
+def test_cycle_detection_finds_a_planted_cycle():
+    edges = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": set()}
+    assert _cycles(edges, is_package=lambda name: False) == [["a", "b", "c", "a"]]
+
+
+def test_no_import_cycles():
+    assert _cycles(_graph()) == []
+
+
+@pytest.mark.parametrize("name", sorted(MODULES))
+def test_no_private_name_imported_from_another_module(name):
+    private = [
+        f"{target}.{imported}"
+        for target, imported in _imports(name)
+        if imported is not None
+        and imported.startswith("_")
+        and not imported.startswith("__")
+        and target != name
+    ]
+    assert private == [], f"{name} imports private names {private}: make them public"
+
+
+@pytest.mark.parametrize("name", sorted(MODULES))
+def test_source_files_are_at_most_600_lines(name):
+    path = MODULES[name]
+    if path.name in GENERATED:
+        return
+    lines = path.read_text(encoding="utf-8").count("\n")
+    assert lines <= MAX_LINES, f"{path.relative_to(SRC)} has {lines} lines (> {MAX_LINES})"
