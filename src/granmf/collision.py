@@ -31,10 +31,14 @@ arrays inside ``jax.jit``/``jax.vmap`` (the array namespace follows the inputs).
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .params import ParameterError, check_range
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
 
 __all__ = [
     "RULES",
@@ -74,7 +78,9 @@ def _dot(a, b, xp):
     return xp.sum(a * b, axis=-1)
 
 
-def contact_velocity(v1, v2, w1, w2, n, *, radius):
+def contact_velocity(
+    v1: ArrayLike, v2: ArrayLike, w1: ArrayLike, w2: ArrayLike, n: ArrayLike, *, radius: float
+) -> ArrayLike:
     """Relative velocity of the contact points, ``g_c = v1 - v2 - a (w1 + w2) x n`` (m/s).
 
     ``radius`` is the particle radius ``a`` (m); see the module docstring for shapes.
@@ -83,14 +89,16 @@ def contact_velocity(v1, v2, w1, w2, n, *, radius):
     return v1 - v2 - radius * _cross_n(w1 + w2, n, xp)
 
 
-def normal_tangential(g, n):
+def normal_tangential(g: ArrayLike, n: ArrayLike) -> tuple[ArrayLike, ArrayLike]:
     """Split a relative velocity into ``(g . n, g - (g . n) n)`` (m/s)."""
     xp = array_namespace(g, n)
     gn = _dot(g, n, xp)
     return gn, g - gn[..., None] * n
 
 
-def tangential_restitution(gn_abs, gt_abs, *, e, beta0, mu, q=0.5):
+def tangential_restitution(
+    gn_abs: ArrayLike, gt_abs: ArrayLike, *, e: float, beta0: float, mu: float, q: float = 0.5
+) -> ArrayLike:
     """Walton's tangential restitution ``min(beta0, -1 + mu (1+e) (1+1/q) |g_n|/|g_t|)``.
 
     ``gn_abs`` and ``gt_abs`` are the magnitudes of the normal and tangential relative
@@ -107,7 +115,20 @@ def tangential_restitution(gn_abs, gt_abs, *, e, beta0, mu, q=0.5):
     return xp.minimum(beta0, -1.0 + (1.0 + e) * (1.0 + 1.0 / q) * mu_cot)
 
 
-def collide(v1, v2, w1, w2, n, *, e, beta0, mu=math.inf, q=0.5, radius, rule="walton"):
+def collide(
+    v1: ArrayLike,
+    v2: ArrayLike,
+    w1: ArrayLike,
+    w2: ArrayLike,
+    n: ArrayLike,
+    *,
+    e: float,
+    beta0: float,
+    mu: float = math.inf,
+    q: float = 0.5,
+    radius: float,
+    rule: str = "walton",
+) -> tuple[ArrayLike, ArrayLike, ArrayLike, ArrayLike]:
     """Post-collision velocities of a pair of rough inelastic disks or spheres.
 
     Parameters
@@ -199,7 +220,9 @@ def collide_components(v1, v2, w1, w2, n, *, e, beta0, mu, q, radius, rule, xp=n
     )
 
 
-def collision_energy_change(gn, gct, *, e, beta, q=0.5, mass=1.0):
+def collision_energy_change(
+    gn: ArrayLike, gct: ArrayLike, *, e: float, beta: ArrayLike, q: float = 0.5, mass: float = 1.0
+) -> ArrayLike:
     """Kinetic energy change of one collision (J).
 
     ``dE = -(m/4) [(1-e^2) g_n^2 + q/(1+q) (1-beta^2) g_t^2]``.

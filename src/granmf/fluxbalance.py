@@ -1,36 +1,22 @@
 """Hot/cold energy-flux balance of the vibrated cell, Eqs. (2)-(14) of Grasselli et al.
 
-The cell (:class:`granmf.experiment.Cell`) is split into two "hot" layers of thickness
-``H_H`` along the vibrating top and bottom walls, each holding on average ``N_H`` disks, and a
-"cold" bulk of height ``H_C = d_v - 2 H_H`` with ``N_C = N - 2 N_H`` disks.  Energy is
-injected by wall collisions in the hot layers (Eqs. 6-12) and dissipated by disk-disk
-collisions in the cold zone (Eqs. 2-5); the balance gives the cold-zone temperature along the
-vibration, ``T_y ∝ m (A omega)^2`` (Eq. 13), with the effective restitution ``r_e`` of
-McNamara & Luding (Eq. 14) accounting for the tangential dissipation.
-
-Conventions: SI units; temperatures are energies per degree of freedom (J),
-``T = m <v_x^2 + v_y^2> / 2``, ``T_y = m <v_y^2>``, ``T_x = m <v_x^2>``, ``R_T = T_y / T_x``.
-Fluxes are powers (J/s) of the whole cell; the dissipated flux is returned positive.
-
-The functions implement the *consistently derived* forms (``docs/fluxbalance.md``, re-derived
-with sympy in ``tests/test_fluxbalance.py``).  Two printed intermediate results are each a
-factor 2 too small -- the uniform instead of collision-weighted average in (2), hence (4) and
-(5), and the ``N_H/2`` incoming particles of (7), hence (10) and (12) -- and the two factors
-cancel, so the printed balance (13) is the derived one.  ``printed=True`` returns the paper's
-printed intermediate form where it differs.  The printed Maxwellian (9) is not normalised (its
-integrals (11) are those of the normalised one) and the linear term of (6) lacks a factor
-``alpha`` (it averages out over the wall phase).
-
-Model assumptions (the paper's): Maxwellian cold-zone velocities; wall collisions counted at
-the rate ``v_y f(v_y)`` of a fixed plane, at a uniformly distributed wall phase, without
-repeated collisions; sinusoidal wall velocity ``V = A omega cos(omega t)``; the anisotropy
-enters the dissipation only through ``T = (T_x + T_y)/2``; ``g_2`` is Henderson's 2D value
-(:func:`granmf.models.pair_correlation`).
+Contract: the cell (:class:`granmf.experiment.Cell`) has two hot layers of thickness ``H_H``
+along the vibrating walls, each holding ``N_H`` disks on average, and a cold bulk.  Energy is
+injected by wall collisions in the hot layers (Eqs. 6-12, :mod:`granmf.wallflux`) and
+dissipated by disk-disk collisions in the cold zone (Eqs. 2-5, 14, :mod:`granmf.dissipation`);
+their balance gives the cold-zone temperature ``T_y ∝ m (A omega)^2``
+(:func:`cold_zone_temperature`, Eq. 13), :func:`predict` and :func:`fit_flux_balance` evaluate
+and fit it, :func:`flux_balance_check` compares it with DSMC results.  SI units; temperatures
+per degree of freedom (J), ``T_y = m <v_y^2>``, ``R_T = T_y / T_x``; fluxes are powers (J/s)
+of the whole cell.  Consistently derived forms (``printed=True``: the paper's printed forms
+where they differ; two factor-2 slips in (2) and (7) cancel in (13)).  Derivations, misprints
+and model assumptions: ``docs/fluxbalance.md``.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -462,7 +448,7 @@ def fit_flux_balance(
     )
 
 
-def flux_balance_check(cells, a_omega, results) -> dict:
+def flux_balance_check(cells: Sequence[Cell], a_omega: Sequence[float], results: Sequence) -> dict:
     """Cross-check of the flux balance, Eq. (13), against simulated cold-zone temperatures.
 
     ``cells`` (one :class:`~granmf.experiment.Cell` per point), ``a_omega`` (m/s) and

@@ -5,23 +5,15 @@ Eq. (1) of Grasselli, Bossis & Morini (after Herbst et al., ref. [13] of the pap
     dT_tr/dt  = H + G [-A T_tr^{3/2} + B  T_tr^{1/2} T_rot]
     dT_rot/dt = k G [ B' T_tr^{3/2} - C  T_tr^{1/2} T_rot],     k = d_tr/d_rot
 
-with ``k = 2`` for disks (the paper's factor 2) and ``k = 1`` for spheres, temperatures in J
-per degree of freedom (``docs/conventions.md``), ``H`` the driving term of the ``T_tr``
-equation in J/s (white-noise thermostat; ``H = 0`` is free cooling) and ``G`` the collision
-prefactor of :func:`granmf.models.collision_prefactor` (2D: ``8 phi g2(phi) / (a sqrt(pi m))``,
-units J^-1/2 s^-1).  The coefficients ``A, B, B', C`` of models A-E come from
-:func:`granmf.models.coefficient_kernel`; for models C and E they depend on the instantaneous
-``T_rot/T_tr`` and are re-evaluated along the trajectory.
-
-Steady state (``H > 0``): ``dT_rot/dt = 0`` gives ``B'(r) = C(r) r`` (``T_tr/T_rot = C/B'``,
-the paper's Table 2, independent of ``H`` and ``phi``), and ``dT_tr/dt = 0`` then gives
-``T_tr = [H / (G (A - B r))]^{2/3}``.  Free cooling (``H = 0``) tends to Haff's law
-``T_tr ~ 4 / (G (A - B r_c))^2 t^-2`` with the ratio ``r_c`` of
-:func:`granmf.models.cooling_ratio`.
-
-Everything here is JAX: :func:`solve_temperatures` and :func:`steady_state` work under
-``jax.jit``, ``jax.vmap`` and ``jax.grad``; :func:`sweep` integrates a batch of parameter sets
-with ``jax.vmap``, sharded over all JAX devices.
+with ``k = 2`` for disks and ``1`` for spheres, temperatures in J per degree of freedom
+(``docs/conventions.md``), ``H`` the drive of the ``T_tr`` equation (J/s; 0 is free cooling),
+``G`` the collision prefactor of :func:`granmf.models.collision_prefactor` (J^-1/2 s^-1) and
+``A, B, B', C`` the coefficients of models A-E (:func:`granmf.models.coefficient_kernel`; for
+C and E they depend on ``T_rot/T_tr`` along the trajectory).  :func:`solve_temperatures`
+integrates it (in the reduced form of :mod:`granmf.reduced`), :func:`steady_state` solves
+``B'(r) = C(r) r``, ``T_tr = [H / (G (A - B r))]^{2/3}`` (the paper's Table 2 ratio ``C/B'``),
+:func:`sweep` integrates a batch (``jax.vmap``, sharded over the JAX devices).  Pure JAX:
+jit/vmap/grad.  Derivations, edge cases and solver notes: ``docs/meanfield.md``.
 """
 
 from __future__ import annotations

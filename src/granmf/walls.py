@@ -9,16 +9,30 @@ arrays (jit/vmap-friendly).  Derivation (the mirror image): ``docs/vibrated_cell
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 from .collision import collide
 from .params import check_range
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
 
 __all__ = ["wall_collision"]
 
 
 def wall_collision(
-    v, w, wall_velocity, normal, *, restitution, beta0=-1.0, mu=0.0, q=0.5, radius, rough=False
-):
+    v: ArrayLike,
+    w: ArrayLike,
+    wall_velocity: ArrayLike,
+    normal: ArrayLike,
+    *,
+    restitution: float,
+    beta0: float = -1.0,
+    mu: float = 0.0,
+    q: float = 0.5,
+    radius: float,
+    rough: bool = False,
+) -> tuple[ArrayLike, ArrayLike]:
     """Velocities of a disk after hitting a wall of infinite mass.
 
     Parameters

@@ -1,42 +1,16 @@
 """DSMC of the paper's vibrated 2D cell in microgravity: profiles, cold zone, Table 1.
 
-The gas of ``N`` rough inelastic disks (``N = 12`` or ``24`` in the paper) fills a box
-``d_h x d_v`` (x across, y along the vibration) whose top and bottom walls move rigidly with
-the cell, ``y_wall(t) = y0 + A sin(omega t)``, ``omega = 2 pi nu``; the lateral walls are fixed
-in x.  No gravity.  Everything is computed in the lab frame (straight free flights), positions
-are reported in the cell frame (``y = 0`` on the bottom wall), velocities in the lab frame (as
-a camera at rest in the lab sees them).
-
-Physics (see ``docs/vibrated_cell.md`` for the derivations and choices):
-
-* **Walls**: a disk-wall collision is the collision with a wall of infinite mass moving with
-  velocity ``V``: normal ``v_n' - V_n = -alpha (v_n - V_n)`` (the paper's
-  ``v' - V_dr = alpha (V_dr - v)``, ``alpha = 0.71``), computed at the exact contact time
-  against the moving wall.  Tangentially the walls are smooth by default
-  (``wall="smooth"``: ``v_t`` and ``omega`` unchanged); ``wall="rough"`` applies Walton's
-  rule with the wall's own ``wall_beta0``, ``wall_mu`` (default: the disks' values).
-  The infinite-mass wall is implemented as the equal-mass collision with the disk's mirror
-  image ``(2 V - v, omega)``, which gives exactly the wall impulse (normal and tangential)
-  and the same Walton sliding criterion.
-* **Disk-disk collisions**: Walton's rule (``rule``; :func:`granmf.collide`) with the cell's
-  ``r, beta0, mu, q``, in collision cells of size ``<= sigma/2``, at Enskog's rate
-  ``w g2(phi_loc) sigma |g|`` per unit area, with Henderson's ``g2`` of the local area
-  fraction of the 3 x 3 block of cells around the pair (capped at ``phi_cap``), and Enskog's
-  collisional momentum transfer (the pair is displaced by ``+-sigma (1+e)/(2e) n`` after the
-  collision, consistent Boltzmann algorithm; ``collisional_transfer``).
-* **Statistical weight**: ``n_sim`` simulation particles each represent ``w = N / n_sim``
-  real disks.  The collision probability uses the *real* number density, so the collision
-  frequency per disk, the mean free path and the energy balance are those of ``N`` disks,
-  while the statistics are those of ``n_sim`` samples.  This is the mean-field (Enskog-
-  Boltzmann) limit of the ``N``-disk gas: correlations and the fluctuations of a 12- or
-  24-disk gas are not reproduced.
-
-Measurements (time averages over whole vibration periods after the transient; error bars are
-jackknife standard errors over ``n_batches`` contiguous batches): profiles along y of the area
-fraction, ``T_x = m<v_x^2>``, ``T_y = m<v_y^2>``, ``T_rot = I<omega^2>`` and ``<|v_y|>``; the
-hot-layer occupancy ``N_H`` (mean number of disks per layer of thickness ``H_H``); ``H_H`` by
-the paper's crossing rule; cold-zone temperatures and velocity distributions; the energy
-balance (power injected by the walls against the power dissipated in collisions).
+Contract: :func:`run` simulates ``N`` rough inelastic disks (12 or 24 in the paper) in a box
+``d_h x d_v`` whose top and bottom walls vibrate as ``A sin(omega t)`` (restitution ``alpha``,
+exact contact times against the moving wall, :func:`granmf.wall_collision`), lateral walls
+fixed, no gravity; disk-disk collisions by :func:`granmf.collide` at Enskog's rate with the
+local Henderson ``g2`` and Enskog's collisional transfer, ``n_sim`` simulation particles of
+weight ``N / n_sim`` (the mean-field limit of the ``N``-disk gas).  It returns a
+:class:`VibratedCellResult` (SI units, jackknife errors): profiles along ``y``, cold-zone
+``T_x = m<v_x^2>``, ``T_y = m<v_y^2>``, ``T_rot = I<omega^2>``, ``N_H``, ``H_H`` (crossing
+rule), velocity distributions and the energy balance.  Shape: :func:`init` and :func:`step` on a
+:class:`CellState` with :class:`CellParams`; ``run`` scans the same kernel in checkpointed
+chunks.  Model, choices and results: ``docs/vibrated_cell.md``.
 
 Reference: Grasselli, Bossis & Morini, "Translational and rotational temperatures of a 2D
 vibrated granular gas in microgravity" (Table 1, Figs. 8-11, Eqs. 2-14).
@@ -45,6 +19,7 @@ vibrated granular gas in microgravity" (Table 1, Figs. 8-11, Eqs. 2-14).
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -55,6 +30,10 @@ from ..params import ParameterError, check_range
 from ..walls import wall_collision
 from ._cell_step import CellParams, CellState, one_step, run_chunk
 from .cell_result import CROSSING_NORMS, VibratedCellResult, analyse, crossing_hot_layer
+
+if TYPE_CHECKING:
+    from .._jax import jax
+    from ..experiment import Cell, Table1Run
 
 __all__ = [
     "WALL_RULES",
@@ -82,10 +61,10 @@ def _check_int(name, value, lo):
 
 
 def run(
-    cell,
+    cell: Cell,
     amplitude: float,
     frequency: float,
-    key,
+    key: jax.Array,
     *,
     n_sim: int = 4800,
     duration: float = 20.0,
@@ -103,8 +82,8 @@ def run(
     phi_cap: float = 0.8,
     crossing_norm: str = "max",
     collisional_transfer: bool = True,
-    checkpoint=None,
-    progress=None,
+    checkpoint: str | None = None,
+    progress: bool | None = None,
     desc: str | None = None,
 ) -> VibratedCellResult:
     """Simulate the vibrated cell and time-average its profiles (see the module docstring).
@@ -263,7 +242,7 @@ def run(
     return analyse(res.outputs, n_transient, done, par, params, e_start, res.interrupted)
 
 
-def init(params: CellParams, key, n_sim: int) -> CellState:
+def init(params: CellParams, key: jax.Array, n_sim: int) -> CellState:
     """Initial state of ``n_sim`` simulation particles: positions uniform in the accessible
     region of the centres, Gaussian velocities of rms ``A omega / 2`` per component, angular
     velocities of rms ``0.3 A omega / (2 a)``; ``key`` a ``jax.random`` key."""
@@ -289,7 +268,7 @@ def step(params: CellParams, state: CellState) -> tuple[CellState, dict]:
     return one_step(state, params.as_arrays())
 
 
-def run_table1_case(case, key, **kwargs) -> VibratedCellResult:
+def run_table1_case(case: Table1Run, key: jax.Array, **kwargs) -> VibratedCellResult:
     """:func:`run` for one :class:`granmf.experiment.Table1Run` (its cell, ``A`` and ``nu``)."""
     return run(case.cell, case.amplitude, case.frequency, key, **kwargs)
 

@@ -23,7 +23,9 @@ from .normals import sample_normals
 __all__ = ["balance_ratio", "collision_rates"]
 
 
-def balance_ratio(gas: HomogeneousGas, v, w, *, seed=0, pairs: int = 200_000, groups: int = 20):
+def balance_ratio(
+    gas: HomogeneousGas, v, w, *, seed: int = 0, pairs: int = 200_000, groups: int = 20
+) -> tuple[float, float]:
     """``T_tr/T_rot`` at which a velocity sample's collisions stop feeding the rotations.
 
     The steady state of a driven gas has ``dT_rot/dt = 0``: the collision-weighted mean
@@ -93,7 +95,7 @@ def _pair_sample(gas: HomogeneousGas, v, w, seed, pairs: int):
     return v, w, (i, j, nrm, gabs), kw
 
 
-def collision_rates(gas: HomogeneousGas, v, w, *, seed=0, pairs: int = 200_000) -> dict:
+def collision_rates(gas: HomogeneousGas, v, w, *, seed: int = 0, pairs: int = 200_000) -> dict:
     """Collisional ``dT_tr/dt`` and ``dT_rot/dt`` (J/s) of a velocity sample, exactly.
 
     The Enskog-Boltzmann collision integral of the homogeneous gas evaluated on the sample

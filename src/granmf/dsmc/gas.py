@@ -187,12 +187,12 @@ class GasState:
     time: jax.Array = field(default_factory=lambda: jnp.zeros(()))
 
     @property
-    def v(self):
+    def v(self) -> jax.Array:
         """Translational velocities (m/s), shape ``(..., N, d)``."""
         return _split(self.x, 2 if self.x.shape[-1] == 3 else 3)[0]
 
     @property
-    def w(self):
+    def w(self) -> jax.Array:
         """Angular velocities (rad/s): ``(..., N)`` in 2D, ``(..., N, 3)`` in 3D."""
         return _split(self.x, 2 if self.x.shape[-1] == 3 else 3)[1]
 
@@ -203,7 +203,14 @@ def _split(x, dim):
     return v, w
 
 
-def init(gas: HomogeneousGas, n: int, key, *, T_tr=None, T_rot=None) -> GasState:
+def init(
+    gas: HomogeneousGas,
+    n: int,
+    key: jax.Array | int,
+    *,
+    T_tr: float | None = None,
+    T_rot: float | None = None,
+) -> GasState:
     """A Maxwellian initial state of ``n`` particles at exactly ``T_tr`` and ``T_rot`` (J).
 
     Velocities and angular velocities are Gaussian, the total momentum is removed and both

@@ -1,64 +1,23 @@
 """DSMC of the spatially homogeneous gas of rough inelastic disks (2D) or spheres (3D).
 
-The sampler simulates the Enskog-Boltzmann equation of a homogeneous gas (the setting of the
-mean-field Eq. (1) of Grasselli, Bossis & Morini and of Herbst et al.'s models A-E): ``N``
-particles with translational velocities ``v`` (m/s) and angular velocities ``w`` (rad/s),
-colliding with the rules of :func:`granmf.collide`, optionally driven by a white-noise
-thermostat on the translational velocities.
+Contract: :func:`run_homogeneous` samples the Enskog-Boltzmann equation of a homogeneous gas
+(the setting of the paper's mean-field Eq. (1) and of Herbst et al.'s models A-E): ``N``
+particles (velocities m/s, angular velocities rad/s) colliding by :func:`granmf.collide` at
+Enskog's rate ``kappa |g_ij| / (N - 1)`` per pair (simulated time is physical time, s),
+freely cooling or heated by a white-noise thermostat of power ``H`` (J/s, ``d T_tr/dt = H``),
+and returns a :class:`DSMCResult`.  Temperatures per degree of freedom (J).  Same key, same
+numbers; checkpointed and resumable (:func:`granmf.dsmc.run_chunked`).
 
-Collision rate (simulated time is physical time)
-    A pair ``(i, j)`` collides at the Enskog rate ``lambda_ij = kappa |g_ij| / (N - 1)`` with
-    ``g_ij = v_i - v_j`` and ``kappa = n sigma^(d-1) g2(phi) k_d``: ``n`` the number density
-    (``phi / (pi a^2)`` in 2D, ``phi / (4/3 pi a^3)`` in 3D), ``sigma = 2a`` the diameter,
-    ``g2`` the contact value of the pair correlation (Henderson in 2D, Carnahan-Starling in 3D,
-    :func:`granmf.models.pair_correlation`)
-    and ``k_d = int dn Theta(-g.n) |g.n| / |g|`` = 2 (2D), pi (3D).  Each particle thus
-    collides at ``nu = kappa <|g|>`` per second, i.e. ``nu = 2 n sigma g2 sqrt(pi T_tr/m)``
-    for 2D Maxwellian disks (:func:`enskog_collision_frequency`).
-
-Algorithm (Babovsky's disjoint pairing with a rigorous majorant; exact in expectation)
-    Each step pairs all particles into ``N // 2`` disjoint candidate pairs, draws the normal
-    ``n`` of each pair from the collision kernel ``Theta(-g.n) |g.n|`` (so no candidate is
-    wasted on a receding or grazing normal) and accepts the pair with probability
-    ``|g| / g_max``, where ``g_max = 2 max_i |v_i|`` (the total momentum is zero) bounds
-    every ``|g_ij|`` -- never a truncated probability.  The
-    step lasts ``dt = f_pair / (kappa g_max)``, ``f_pair = 2 (N // 2) / N`` the fraction of
-    particles paired, so the expected number of collisions of a pair per unit time is exactly
-    ``lambda_ij``.  The acceptance rate is ``<|g|> / g_max`` (about 0.19 for ``N = 1e5``
-    Maxwellian disks; see ``docs/dsmc.md`` for what bounds the throughput).
-    The pairing is a fresh random affine permutation ``k -> (a k + b) mod P`` (``P >= N``
-    prime, cycle-walked into ``[0, N)``) of the storage positions at every step, the pairs
-    are ``(order[k], order[k + N//2])``, so a step costs no sort; ``pairing="random"`` uses
-    a full ``jax.random.permutation`` instead (slow, for cross-checks).
-    The acceptance is the time-step criterion, not wasted work: a higher acceptance at the
-    same cost per step means a longer step (see ``docs/dsmc.md``, "kernel bands").
-
-Implementation (speed; see ``docs/dsmc.md``)
-    Inside a jitted chunk the state is a tuple of component arrays (structure of arrays) and
-    the collision is :func:`granmf.collision.collide_components`, the component form that
-    :func:`granmf.collide` itself uses; only the accepted pairs are gathered and collided
-    (:func:`_collide_accepted`, exact); only the velocities are gathered for the
-    acceptance test, the state keeps its storage order.  The random numbers of a step come from one
-    threefry call (a 64-bit seed and the pairing) and a counter-based SplitMix64 stream
-    (:func:`splitmix64`) evaluated inside the loops that use them; thermostat kicks from
-    the three-point law of weak order-2 schemes (:func:`three_point`).
-
-Thermostat
-    After the collisions of a step each velocity component receives an independent kick of
-    variance ``H dt / m`` whose first five moments are the Gaussian's (rescaled by
-    ``sqrt(N/(N-1))``, then the mean velocity -- the mean kick, up to rounding -- removed,
-    so total momentum stays zero and
-    ``d T_tr/dt = H`` exactly in the mean): the ``H`` of Eq. (1), power ``(d/2) H`` per
-    particle.  ``H = 0`` is free cooling.
-
-Temperatures follow the package conventions (per degree of freedom, joules): 2D
-``T_tr = m <v_x^2 + v_y^2> / 2``, ``T_rot = I <w^2>``; 3D ``T_tr = m <|v|^2> / 3``,
-``T_rot = I <|w|^2> / 3``; ``I = q m a^2``.
+Shape (as in jax-md): :func:`init` and :func:`step` (:mod:`granmf.dsmc.gas`,
+:mod:`granmf.dsmc.kernel`) on a :class:`GasState`; ``run_homogeneous`` scans the same kernel
+function :func:`granmf.dsmc.kernel.advance` in jitted chunks; random numbers in
+:mod:`granmf.dsmc.rng`, the result in :mod:`granmf.dsmc.homogeneous_result`, numpy diagnostics
+in :mod:`granmf.dsmc.diagnostics`.  Algorithm (Babovsky's disjoint pairing with a rigorous
+majorant), thermostat and speed notes: ``docs/dsmc.md``.
 
 References: G. A. Bird, *Molecular Gas Dynamics and the Direct Simulation of Gas Flows*
 (1994); H. Babovsky, Math. Methods Appl. Sci. 8, 223 (1986); J. M. Montanero and A. Santos,
-Granular Matter 2, 53 (2000) (white-noise thermostat in DSMC); O. Herbst, P. Mueller,
-M. Otto, A. Zippelius, Phys. Rev. E 70, 051313 (2004) (models A-E).
+Granular Matter 2, 53 (2000); O. Herbst et al., Phys. Rev. E 70, 051313 (2004).
 """
 
 from __future__ import annotations
@@ -150,14 +109,14 @@ def run_homogeneous(
     n: int,
     steps: int,
     *,
-    key=0,
-    T_tr=None,
-    T_rot=None,
+    key: jax.Array | int = 0,
+    T_tr: float | None = None,
+    T_rot: float | None = None,
     replicas: int = 1,
     chunk: int = 1000,
     bins: int = 60,
-    checkpoint=None,
-    progress=None,
+    checkpoint: str | None = None,
+    progress: bool | None = None,
 ) -> DSMCResult:
     """Run the homogeneous DSMC for ``steps`` steps of ``n`` particles.
 

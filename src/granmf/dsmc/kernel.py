@@ -30,7 +30,7 @@ __all__ = [
 ]
 
 
-def moments(x, par: GasParams):
+def moments(x: jax.Array, par: GasParams) -> dict:
     """``{T_tr, T_rot, v4 = <|v|^4>, w4 = <|w|^4>, vw = <|v|^2 |w|^2>}`` of a state (SI)."""
     return moments_c(columns(x), par)[0]
 
@@ -147,7 +147,7 @@ def step_components(c, v2max, key, par: GasParams):
     return c, dt, accepted, gamma, gamma12
 
 
-def advance(carry, par: GasParams):
+def advance(carry: tuple, par: GasParams) -> tuple[tuple, dict, tuple]:
     """One step of the scan carry ``(c, key, time, v2max)`` (``c`` the component tuple,
     ``v2max = max |v|^2``): the new carry, the step's record (``dt``, ``collisions``,
     ``time`` and the :func:`moments`) and the ``(accepted, gamma, gamma12)`` of its
@@ -167,7 +167,7 @@ def start(x):
     return c, jnp.max(dot_c(c[:dim], c[:dim]), axis=-1)
 
 
-def step(gas: HomogeneousGas, state: GasState):
+def step(gas: HomogeneousGas, state: GasState) -> tuple[GasState, dict]:
     """Advance ``state`` by one DSMC step (see the module docstring).
 
     Returns ``(state, info)`` with ``info`` a dict: ``dt`` (s), ``collisions`` (accepted pairs),
