@@ -145,7 +145,7 @@ def plot_cell_distributions(result, path=None):
 
 
 def plot_flux_balance_check(check, path=None):
-    """Fig. 11-style comparison of :func:`granmf.dsmc.cell.flux_balance_check`: simulated
+    """Fig. 11-style comparison of :func:`granmf.fluxbalance.flux_balance_check`: simulated
     cold-zone ``T_y`` (µJ) versus ``A omega`` (m/s) for each number of disks, with Eq. (13)
     fed with the simulated ``N_H``, ``R_T`` (with ``r`` and ``r_e``), and the fitted balance
     (left); relative residuals (right).  Returns the figure; saved to ``path`` if given."""
