@@ -139,6 +139,39 @@ def test_kernel_moving_wall_contact_time():
     np.testing.assert_allclose(float(e_in), 0.5 * MASS * (v_after**2 - vy**2), rtol=1e-11)
 
 
+def test_public_step_is_the_kernel_that_run_scans():
+    """init/step of the cell: three public steps give bit for bit the state of one chunk of
+    the same kernel (the one ``run`` scans), and their tallies sum to the chunk's."""
+    from granmf._jax import jax
+    from granmf.dsmc._cell_step import run_chunk
+    from granmf.dsmc.cell import CellParams, init, step
+
+    e, a_omega = 0.64, 3e-3 * 94.3
+    par = CellParams(
+        n_steps=3, n_bins=4, n_hist=4, nx=18, ny=20, rule="walton", wall_rule="smooth",
+        slots=16, max_rounds=24, index_bits=6, root_iterations=6, width=0.06, height=0.068,
+        radius=RADIUS, mass=MASS, q=Q, inertia=INERTIA, e=e, beta0=0.7, mu=0.14, alpha=0.71,
+        wall_beta0=0.7, wall_mu=0.14, amp=3e-3, omega=94.3, dt=2e-4, weight=24 / 64,
+        hot_layer=0.009, v_range=4 * a_omega, w_range=2 * a_omega / RADIUS, phi_cap=0.8,
+        transfer=2 * RADIUS * (1 + e) / (2 * e),
+    )  # fmt: skip
+    state = init(par, jax.random.key(5), 64)
+    s, tallies = state, []
+    for _ in range(3):
+        s, t = step(par, s)
+        tallies.append(t)
+    chunk_state, acc = run_chunk(state, par.as_arrays())
+    for name in ("x", "y", "v", "w", "step"):
+        np.testing.assert_array_equal(
+            np.asarray(getattr(s, name)), np.asarray(getattr(chunk_state, name))
+        )
+    np.testing.assert_array_equal(jax.random.key_data(s.key), jax.random.key_data(chunk_state.key))
+    for name in ("bins", "cold", "hist", "hot", "energy", "counts"):
+        total = sum(np.asarray(t[name]) for t in tallies)
+        np.testing.assert_allclose(total, np.asarray(acc[name]), rtol=1e-12, atol=0)
+    assert int(acc["counts"][2]) > 0  # some pair collisions happened
+
+
 # --------------------------------------------------------------------------- full runs
 
 

@@ -1,10 +1,18 @@
 """Direct simulation Monte Carlo (DSMC) of rough inelastic granular gases.
 
 * :mod:`granmf.dsmc.homogeneous` -- the spatially homogeneous gas (free cooling or
-  white-noise driving), for the cross-check of the mean-field models A-E.
-* :mod:`granmf.dsmc.cell` -- the paper's vibrated cell.
+  white-noise driving), for the cross-check of the mean-field models A-E: parameters and
+  state in :mod:`~granmf.dsmc.gas`, the step kernel in :mod:`~granmf.dsmc.kernel`, random
+  numbers in :mod:`~granmf.dsmc.rng`, collision normals in :mod:`~granmf.dsmc.normals`, the
+  result in :mod:`~granmf.dsmc.homogeneous_result`, numpy diagnostics in
+  :mod:`~granmf.dsmc.diagnostics`.
+* :mod:`granmf.dsmc.cell` -- the paper's vibrated cell (kernel ``_cell_step``, measurements
+  :mod:`~granmf.dsmc.cell_result`).
 * :mod:`granmf.dsmc._checkpoint` -- the chunked, checkpointed, Ctrl-C-safe run loop shared by
   the samplers (:func:`run_chunked`).
+
+Both simulators are ``init``/``step`` kernels on pytrees wrapped by a ``run``
+(``docs/code_layout.md``).
 """
 
 from __future__ import annotations
