@@ -9,7 +9,7 @@ weight ``N / n_sim`` (the mean-field limit of the ``N``-disk gas).  It returns a
 :class:`VibratedCellResult` (SI units, jackknife errors): profiles along ``y``, cold-zone
 ``T_x = m<v_x^2>``, ``T_y = m<v_y^2>``, ``T_rot = I<omega^2>``, ``N_H``, ``H_H`` (crossing
 rule), velocity distributions and the energy balance.  Shape: :func:`init` and :func:`step` on a
-:class:`CellState` with :class:`CellParams`; ``run`` scans the same kernel in checkpointed
+:class:`CellState` with :class:`CellParams` (:func:`cell_params`); ``run`` scans the same kernel in checkpointed
 chunks.  Model, choices and results: ``docs/vibrated_cell.md``.
 
 Reference: Grasselli, Bossis & Morini, "Translational and rotational temperatures of a 2D
@@ -40,6 +40,7 @@ __all__ = [
     "CellParams",
     "CellState",
     "VibratedCellResult",
+    "cell_params",
     "crossing_hot_layer",
     "flux_balance_check",
     "init",
@@ -139,75 +140,40 @@ def run(
     from .._jax import jax, jnp
     from ._checkpoint import run_chunked
 
-    check_range("amplitude", amplitude, 0.0, math.inf, lo_open=True, hi_open=True)
-    check_range("frequency", frequency, 0.0, math.inf, lo_open=True, hi_open=True)
     check_range("duration", duration, 0.0, math.inf, lo_open=True, hi_open=True)
     check_range("transient", transient, 0.0, math.inf, hi_open=True)
-    check_range("phi_cap", phi_cap, 0.0, 1.0, lo_open=True, hi_open=True)
-    n_sim = _check_int("n_sim", n_sim, 2)
     n_batches = _check_int("n_batches", n_batches, 2)
-    n_bins = _check_int("n_bins", n_bins, 4)
-    n_hist = _check_int("n_hist", n_hist, 4)
-    steps_per_chunk = _check_int("steps_per_chunk", steps_per_chunk, 1)
-    if rule not in RULES:
-        raise ParameterError("rule", rule, "{" + ", ".join(RULES) + "}")
-    if wall not in WALL_RULES:
-        raise ParameterError("wall", wall, "{" + ", ".join(WALL_RULES) + "}")
-    if collisional_transfer and cell.restitution <= 0:
-        raise ParameterError(
-            "restitution", cell.restitution, "(0, 1] with collisional_transfer=True"
-        )
     if crossing_norm not in CROSSING_NORMS:
         raise ParameterError("crossing_norm", crossing_norm, "{" + ", ".join(CROSSING_NORMS) + "}")
-    wall_beta0 = cell.beta0 if wall_beta0 is None else wall_beta0
-    wall_mu = cell.mu if wall_mu is None else wall_mu
-    check_range("wall_beta0", wall_beta0, -1.0, 1.0)
-    check_range("wall_mu", wall_mu, 0.0, math.inf, allow_inf=True)
-    hot_layer = cell.hot_layer if hot_layer is None else hot_layer
-    check_range("hot_layer", hot_layer, 0.0, cell.height / 2, lo_open=True, hi_open=True)
 
-    a = cell.diameter / 2
-    omega = 2 * math.pi * frequency
-    a_omega = amplitude * omega
-    period = 1.0 / frequency
-    nx = math.ceil((cell.width - 2 * a) / a)  # collision cells of size <= sigma/2 = a
-    ny = math.ceil((cell.height - 2 * a) / a)
+    par = cell_params(
+        cell,
+        amplitude,
+        frequency,
+        n_sim=n_sim,
+        rule=rule,
+        wall=wall,
+        wall_beta0=wall_beta0,
+        wall_mu=wall_mu,
+        hot_layer=hot_layer,
+        n_bins=n_bins,
+        n_hist=n_hist,
+        steps_per_chunk=steps_per_chunk,
+        dt_max=dt_max,
+        phi_cap=phi_cap,
+        collisional_transfer=collisional_transfer,
+    )
+    n_sim, dt, weight, mass, inertia = int(n_sim), par.dt, par.weight, par.mass, par.inertia
+    steps_per_chunk, n_bins, n_hist = par.n_steps, par.n_bins, par.n_hist
+    nx, ny, a = par.nx, par.ny, par.radius
+    wall_beta0, wall_mu, hot_layer = par.wall_beta0, par.wall_mu, par.hot_layer
+    a_omega, period = amplitude * (2 * math.pi * frequency), 1.0 / frequency
+    periods_per_chunk = round(steps_per_chunk * dt / period)
     cell_size = min((cell.width - 2 * a) / nx, (cell.height - 2 * a) / ny)
-    phi_d = min(0.5, phi_cap)
-    nu_dense = (2 * math.sqrt(math.pi) * phi_d / (math.pi * a * a) * 2 * a
-                * pair_correlation(phi_d, dim=2) * 0.5 * a_omega)  # fmt: skip
-    dt_auto = min(period / 20, cell_size / (4 * a_omega), 0.1 / nu_dense)
-    if dt_max is None:
-        dt_max = dt_auto
-    check_range("dt_max", dt_max, 0.0, math.inf, lo_open=True, hi_open=True)
-    periods_per_chunk = max(1, math.floor(steps_per_chunk * dt_max / period))
-    dt = periods_per_chunk * period / steps_per_chunk
-    if dt > dt_max * (1 + 1e-12):
-        # one period needs more steps than a chunk holds: use one period per chunk
-        raise ParameterError(
-            "steps_per_chunk", steps_per_chunk, f"[{math.ceil(period / dt_max)}, inf) for dt_max"
-        )
     t_chunk = steps_per_chunk * dt
     n_transient = math.ceil(transient / t_chunk - 1e-9)
     per_batch = max(1, math.ceil(duration / t_chunk / n_batches - 1e-9))
     n_measure = per_batch * n_batches
-    weight = cell.n_particles / n_sim
-    mass, q = cell.mass, cell.q
-    inertia = q * mass * a * a
-
-    par = CellParams(
-        width=cell.width, height=cell.height, radius=a, mass=mass, q=q,
-        inertia=inertia, e=cell.restitution, beta0=cell.beta0, mu=cell.mu,
-        alpha=cell.wall_restitution, wall_beta0=wall_beta0, wall_mu=wall_mu,
-        amp=amplitude, omega=omega, dt=dt, weight=weight, hot_layer=hot_layer,
-        v_range=4.0 * a_omega, w_range=2.0 * a_omega / a, phi_cap=phi_cap,
-        transfer=cell.diameter * (1 + cell.restitution) / (2 * cell.restitution)
-        if collisional_transfer else 0.0,
-        n_steps=steps_per_chunk, n_bins=n_bins, n_hist=n_hist, nx=nx,
-        ny=ny, rule=rule, wall_rule=wall,
-        slots=max(16, n_sim // 64), max_rounds=24,
-        index_bits=max(1, (n_sim - 1).bit_length()), root_iterations=6,
-    )  # fmt: skip
     p = par.as_arrays()
     state = init(par, key, n_sim)
     e_start = float(jnp.sum(0.5 * mass * state.v**2) + jnp.sum(0.5 * inertia * state.w**2))
@@ -240,6 +206,90 @@ def run(
             raise KeyboardInterrupt
         raise ParameterError("duration", duration, "long enough for two measured chunks")
     return analyse(res.outputs, n_transient, done, par, params, e_start, res.interrupted)
+
+
+def cell_params(
+    cell: Cell,
+    amplitude: float,
+    frequency: float,
+    *,
+    n_sim: int = 4800,
+    rule: str = "walton",
+    wall: str = "smooth",
+    wall_beta0: float | None = None,
+    wall_mu: float | None = None,
+    hot_layer: float | None = None,
+    n_bins: int = 34,
+    n_hist: int = 60,
+    steps_per_chunk: int = 250,
+    dt_max: float | None = None,
+    phi_cap: float = 0.8,
+    collisional_transfer: bool = True,
+) -> CellParams:
+    """The validated kernel parameters of :func:`run` (same options, same defaults): the
+    time step ``dt`` (s, a whole number of periods per ``steps_per_chunk`` steps), the
+    collision-cell grid, the statistical weight ``N / n_sim`` and the cell's numbers (SI);
+    the input of :func:`init` and :func:`step`."""
+    check_range("amplitude", amplitude, 0.0, math.inf, lo_open=True, hi_open=True)
+    check_range("frequency", frequency, 0.0, math.inf, lo_open=True, hi_open=True)
+    check_range("phi_cap", phi_cap, 0.0, 1.0, lo_open=True, hi_open=True)
+    n_sim = _check_int("n_sim", n_sim, 2)
+    n_bins = _check_int("n_bins", n_bins, 4)
+    n_hist = _check_int("n_hist", n_hist, 4)
+    steps_per_chunk = _check_int("steps_per_chunk", steps_per_chunk, 1)
+    if rule not in RULES:
+        raise ParameterError("rule", rule, "{" + ", ".join(RULES) + "}")
+    if wall not in WALL_RULES:
+        raise ParameterError("wall", wall, "{" + ", ".join(WALL_RULES) + "}")
+    if collisional_transfer and cell.restitution <= 0:
+        raise ParameterError(
+            "restitution", cell.restitution, "(0, 1] with collisional_transfer=True"
+        )
+    wall_beta0 = cell.beta0 if wall_beta0 is None else wall_beta0
+    wall_mu = cell.mu if wall_mu is None else wall_mu
+    check_range("wall_beta0", wall_beta0, -1.0, 1.0)
+    check_range("wall_mu", wall_mu, 0.0, math.inf, allow_inf=True)
+    hot_layer = cell.hot_layer if hot_layer is None else hot_layer
+    check_range("hot_layer", hot_layer, 0.0, cell.height / 2, lo_open=True, hi_open=True)
+
+    a = cell.diameter / 2
+    omega = 2 * math.pi * frequency
+    a_omega = amplitude * omega
+    period = 1.0 / frequency
+    nx = math.ceil((cell.width - 2 * a) / a)  # collision cells of size <= sigma/2 = a
+    ny = math.ceil((cell.height - 2 * a) / a)
+    cell_size = min((cell.width - 2 * a) / nx, (cell.height - 2 * a) / ny)
+    phi_d = min(0.5, phi_cap)
+    nu_dense = (2 * math.sqrt(math.pi) * phi_d / (math.pi * a * a) * 2 * a
+                * pair_correlation(phi_d, dim=2) * 0.5 * a_omega)  # fmt: skip
+    dt_auto = min(period / 20, cell_size / (4 * a_omega), 0.1 / nu_dense)
+    if dt_max is None:
+        dt_max = dt_auto
+    check_range("dt_max", dt_max, 0.0, math.inf, lo_open=True, hi_open=True)
+    periods_per_chunk = max(1, math.floor(steps_per_chunk * dt_max / period))
+    dt = periods_per_chunk * period / steps_per_chunk
+    if dt > dt_max * (1 + 1e-12):
+        # one period needs more steps than a chunk holds: use one period per chunk
+        raise ParameterError(
+            "steps_per_chunk", steps_per_chunk, f"[{math.ceil(period / dt_max)}, inf) for dt_max"
+        )
+    weight = cell.n_particles / n_sim
+    mass, q = cell.mass, cell.q
+    inertia = q * mass * a * a
+
+    return CellParams(
+        width=cell.width, height=cell.height, radius=a, mass=mass, q=q,
+        inertia=inertia, e=cell.restitution, beta0=cell.beta0, mu=cell.mu,
+        alpha=cell.wall_restitution, wall_beta0=wall_beta0, wall_mu=wall_mu,
+        amp=amplitude, omega=omega, dt=dt, weight=weight, hot_layer=hot_layer,
+        v_range=4.0 * a_omega, w_range=2.0 * a_omega / a, phi_cap=phi_cap,
+        transfer=cell.diameter * (1 + cell.restitution) / (2 * cell.restitution)
+        if collisional_transfer else 0.0,
+        n_steps=steps_per_chunk, n_bins=n_bins, n_hist=n_hist, nx=nx,
+        ny=ny, rule=rule, wall_rule=wall,
+        slots=max(16, n_sim // 64), max_rounds=24,
+        index_bits=max(1, (n_sim - 1).bit_length()), root_iterations=6,
+    )  # fmt: skip
 
 
 def init(params: CellParams, key: jax.Array, n_sim: int) -> CellState:
