@@ -8,9 +8,9 @@ local Henderson ``g2`` and Enskog's collisional transfer, ``n_sim`` simulation p
 weight ``N / n_sim`` (the mean-field limit of the ``N``-disk gas).  It returns a
 :class:`VibratedCellResult` (SI units, jackknife errors): profiles along ``y``, cold-zone
 ``T_x = m<v_x^2>``, ``T_y = m<v_y^2>``, ``T_rot = I<omega^2>``, ``N_H``, ``H_H`` (crossing
-rule), velocity distributions and the energy balance.  Shape: :func:`init` and :func:`step` on a
-:class:`CellState` with :class:`CellParams` (:func:`cell_params`); ``run`` scans the same kernel in checkpointed
-chunks.  Model, choices and results: ``docs/vibrated_cell.md``.
+rule), velocity distributions and the energy balance.  Shape: :func:`init` and :func:`step`
+on a :class:`CellState` with :class:`CellParams` (:func:`cell_params`); ``run`` scans the same
+kernel in checkpointed chunks.  Model, choices and results: ``docs/vibrated_cell.md``.
 
 Reference: Grasselli, Bossis & Morini, "Translational and rotational temperatures of a 2D
 vibrated granular gas in microgravity" (Table 1, Figs. 8-11, Eqs. 2-14).
