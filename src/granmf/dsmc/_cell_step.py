@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import equinox as eqx
 
@@ -87,6 +87,10 @@ class CellParams(eqx.Module):
     w_range: jax.Array
     phi_cap: jax.Array
     transfer: jax.Array
+
+    def numbers(self) -> dict:
+        """The numbers (the non-static fields) as a dict ``{name: value}``."""
+        return {f.name: getattr(self, f.name) for f in fields(self) if not f.metadata.get("static")}
 
     def as_arrays(self) -> CellParams:
         """The same parameters with every number a float64 array (the jit argument)."""

@@ -40,6 +40,7 @@ __all__ = [
     "CellParams",
     "CellState",
     "VibratedCellResult",
+    "analyse_tallies",
     "cell_params",
     "crossing_hot_layer",
     "flux_balance_check",
@@ -205,7 +206,7 @@ def run(
         if res.interrupted:
             raise KeyboardInterrupt
         raise ParameterError("duration", duration, "long enough for two measured chunks")
-    return analyse(res.outputs, n_transient, done, par, params, e_start, res.interrupted)
+    return analyse(res.outputs, n_transient, done, par.numbers(), params, e_start, res.interrupted)
 
 
 def cell_params(
@@ -322,6 +323,9 @@ def run_table1_case(case: Table1Run, key: jax.Array, **kwargs) -> VibratedCellRe
     """:func:`run` for one :class:`granmf.experiment.Table1Run` (its cell, ``A`` and ``nu``)."""
     return run(case.cell, case.amplitude, case.frequency, key, **kwargs)
 
+
+#: the tally analysis of :func:`run` under the name the event-driven cell imports
+analyse_tallies = analyse
 
 #: the name under which :func:`run` is exported at the top level (``granmf.run_vibrated_cell``)
 run_vibrated_cell = run

@@ -233,7 +233,12 @@ _PROFILE_FIELDS = ("y", "y_edges", "phi", "phi_err", "T_x", "T_x_err", "T_y", "T
 
 
 def analyse(out, n_transient, done, par, params, e_start, interrupted):
-    """Turn the per-chunk tallies into a :class:`VibratedCellResult`."""
+    """Turn the per-chunk tallies into a :class:`VibratedCellResult`.
+
+    ``out``: the stacked chunk outputs; ``par``: a mapping of the numbers ``dt`` (s),
+    ``weight``, ``mass`` (kg), ``inertia`` (kg m^2), ``radius``, ``height``, ``width`` (m),
+    ``v_range`` (m/s), ``w_range`` (rad/s) (:meth:`granmf.dsmc.cell.CellParams.numbers`);
+    ``params``: the run's JSON record; ``e_start``: the initial kinetic energy (J)."""
     nb_req = params["n_batches"]
     per_batch = max(1, done // nb_req)
     n_batches = max(2, min(nb_req, done // per_batch))
@@ -246,9 +251,9 @@ def analyse(out, n_transient, done, par, params, e_start, interrupted):
     bins, cold, hist, hot = (batched(out[k]) for k in ("bins", "cold", "hist", "hot"))
     energy, counts = batched(out["energy"]), batched(out["counts"])
     steps = params["steps_per_chunk"] * per_batch  # steps per batch
-    t_batch = steps * par.dt
-    w, mass, inertia, a = par.weight, par.mass, par.inertia, par.radius
-    height, width = par.height, par.width
+    t_batch = steps * par["dt"]
+    w, mass, inertia, a = par["weight"], par["mass"], par["inertia"], par["radius"]
+    height, width = par["height"], par["width"]
     nb = params["n_bins"]
     edges = np.linspace(0.0, height, nb + 1)
     y = 0.5 * (edges[1:] + edges[:-1])
@@ -300,7 +305,7 @@ def analyse(out, n_transient, done, par, params, e_start, interrupted):
 
     dists = {}
     for k, (name, umax) in enumerate(
-        (("vx", par.v_range), ("vy", par.v_range), ("w", par.w_range))
+        (("vx", par["v_range"]), ("vy", par["v_range"]), ("w", par["w_range"]))
     ):
         he = np.linspace(-umax, umax, params["n_hist"] + 1)
         centres = 0.5 * (he[1:] + he[:-1])
