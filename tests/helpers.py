@@ -210,3 +210,17 @@ def exact_disk_gas(
         nt, nk = next_moving_wall(moved, t)
         wall_t[moved], wall_k[moved] = nt, nk
     return SimpleNamespace(t=tf, **rec)
+
+
+def notebook_outputs(nb) -> tuple[str, int]:
+    """The printed text of an executed notebook's code cells and its number of PNG figures."""
+    text, images = [], 0
+    for cell in nb.cells:
+        if cell.cell_type != "code":
+            continue
+        for out in cell.get("outputs", []):
+            text.append(out.get("text", ""))
+            data = out.get("data", {})
+            text.append(data.get("text/plain", "") if "image/png" not in data else "")
+            images += "image/png" in data
+    return "".join(text), images

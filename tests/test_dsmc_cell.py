@@ -82,20 +82,29 @@ def test_moving_wall_kinematics(vn, vt, wall_v, alpha, w, sign):
 
 
 def _kernel_params(amp, omega, dt, alpha):
-    from granmf._jax import jnp
+    """Kernel parameters of a smooth-walled 6 x 6.8 cm cell (the numbers the walls use; the
+    others are zero)."""
+    import dataclasses
 
-    p = {"width": 0.06, "height": 0.068, "radius": RADIUS, "mass": MASS, "q": Q,
-         "inertia": INERTIA, "alpha": alpha, "amp": amp, "omega": omega, "dt": dt}  # fmt: skip
-    return {k: jnp.asarray(v, dtype=jnp.float64) for k, v in p.items()}
+    from granmf.dsmc.cell import CellParams
+
+    static = {"n_steps": 1, "n_bins": 4, "n_hist": 4, "nx": 1, "ny": 1, "rule": "walton",
+              "wall_rule": "smooth", "slots": 16, "max_rounds": 24, "index_bits": 8,
+              "root_iterations": 6}  # fmt: skip
+    numbers = {"width": 0.06, "height": 0.068, "radius": RADIUS, "mass": MASS, "q": Q,
+               "inertia": INERTIA, "alpha": alpha, "amp": amp, "omega": omega,
+               "dt": dt}  # fmt: skip
+    zero = {f.name: 0.0 for f in dataclasses.fields(CellParams) if f.name not in static}
+    return CellParams(**static, **{**zero, **numbers}).as_arrays()
 
 
 def _walls(state, p):
     from granmf._jax import jax, jnp
     from granmf.dsmc._cell_step import _horizontal_walls
+    from granmf.dsmc.cell import CellState
 
-    cfg = {"slots": 16, "max_rounds": 24, "wall_rule": "smooth", "root_iterations": 6}
-    st_ = {k: jnp.asarray(v) for k, v in state.items()}
-    return jax.jit(lambda s: _horizontal_walls(s, 0.0, p, cfg))(st_)
+    st_ = CellState(**{k: jnp.asarray(v) for k, v in state.items()}, key=None, step=None)
+    return jax.jit(lambda s: _horizontal_walls(s, 0.0, p))(st_)
 
 
 def test_kernel_wall_at_rest_reflects_elastically():
@@ -128,6 +137,39 @@ def test_kernel_moving_wall_contact_time():
     np.testing.assert_allclose(float(s["v"][0, 1]), v_after, rtol=1e-12)
     np.testing.assert_allclose(float(s["y"][0]), y_end, rtol=1e-11)
     np.testing.assert_allclose(float(e_in), 0.5 * MASS * (v_after**2 - vy**2), rtol=1e-11)
+
+
+def test_public_step_is_the_kernel_that_run_scans():
+    """init/step of the cell: three public steps give bit for bit the state of one chunk of
+    the same kernel (the one ``run`` scans), and their tallies sum to the chunk's."""
+    from granmf._jax import jax
+    from granmf.dsmc._cell_step import run_chunk
+    from granmf.dsmc.cell import CellParams, init, step
+
+    e, a_omega = 0.64, 3e-3 * 94.3
+    par = CellParams(
+        n_steps=3, n_bins=4, n_hist=4, nx=18, ny=20, rule="walton", wall_rule="smooth",
+        slots=16, max_rounds=24, index_bits=6, root_iterations=6, width=0.06, height=0.068,
+        radius=RADIUS, mass=MASS, q=Q, inertia=INERTIA, e=e, beta0=0.7, mu=0.14, alpha=0.71,
+        wall_beta0=0.7, wall_mu=0.14, amp=3e-3, omega=94.3, dt=2e-4, weight=24 / 64,
+        hot_layer=0.009, v_range=4 * a_omega, w_range=2 * a_omega / RADIUS, phi_cap=0.8,
+        transfer=2 * RADIUS * (1 + e) / (2 * e),
+    )  # fmt: skip
+    state = init(par, jax.random.key(5), 64)
+    s, tallies = state, []
+    for _ in range(3):
+        s, t = step(par, s)
+        tallies.append(t)
+    chunk_state, acc = run_chunk(state, par.as_arrays())
+    for name in ("x", "y", "v", "w", "step"):
+        np.testing.assert_array_equal(
+            np.asarray(getattr(s, name)), np.asarray(getattr(chunk_state, name))
+        )
+    np.testing.assert_array_equal(jax.random.key_data(s.key), jax.random.key_data(chunk_state.key))
+    for name in ("bins", "cold", "hist", "hot", "energy", "counts"):
+        total = sum(np.asarray(t[name]) for t in tallies)
+        np.testing.assert_allclose(total, np.asarray(acc[name]), rtol=1e-12, atol=0)
+    assert int(acc["counts"][2]) > 0  # some pair collisions happened
 
 
 # --------------------------------------------------------------------------- full runs
@@ -246,4 +288,20 @@ def test_bad_input(kwargs, key):
 
 
 def test_notebook_runs():
-    run_notebook("05_vibrated_cell.ipynb")
+    """Key numbers of notebook 05 (fast mode): the energy balance closes (injected = dissipated
+    within 5 standard errors, bookkeeping at rounding level), T_y > T_x in every run, N_H in
+    [0, N/2]; three figures."""
+    import re
+
+    from helpers import notebook_outputs
+
+    text, images = notebook_outputs(run_notebook("05_vibrated_cell.ipynb"))
+    assert images == 3
+    bal, bal_err, closure = map(float, re.search(
+        r"balance\s+([-\d.]+) ± ([\d.]+) mW\s+closure ([\d.e+-]+) J", text).groups())  # fmt: skip
+    assert_statistically_close(bal, 0.0, bal_err)
+    assert closure < 1e-15
+    ratios = [float(x) for x in re.findall(r"\|\s+([\d.]+) ± [\d.]+\s+[\d.]+ \|", text)]
+    assert len(ratios) == 2 and all(r > 1 for r in ratios)
+    n_hot = float(re.search(r"N_H \(H_H = 9 mm\) = ([\d.]+)", text).group(1))
+    assert 0 < n_hot < 12

@@ -12,13 +12,14 @@ from __future__ import annotations
 
 import functools
 import math
+import re
 
 import numpy as np
 import pytest
 
 from granmf import Material, ParameterError, fluxbalance, models
 from granmf.dsmc import homogeneous as hg
-from granmf.dsmc import run_chunked
+from granmf.dsmc import kernel, normals, rng, run_chunked
 from granmf.meanfield import solve_temperatures
 from helpers import assert_statistically_close
 
@@ -83,9 +84,9 @@ def test_enskog_frequency_formula():
     nu = hg.enskog_collision_frequency(T, phi=phi, radius=a, mass=m, dim=2)
     n = phi / (math.pi * a * a)
     assert nu == pytest.approx(2 * n * 2 * a * g2 * math.sqrt(math.pi * T / m), rel=1e-13)
-    # the flux balance's Eq. (3) (written independently) is the same frequency
-    eq3 = fluxbalance.enskog_collision_frequency(n, T, diameter=2 * a, mass=m, g2=g2)
-    assert nu == pytest.approx(float(eq3), rel=1e-13)
+    # one function: the flux balance's Eq. (3) is the same object, g2 passed explicitly
+    assert fluxbalance.enskog_collision_frequency is hg.enskog_collision_frequency
+    assert hg.enskog_collision_frequency(T, phi=phi, radius=a, mass=m, g2=g2) == nu
     G = models.collision_prefactor(phi, radius=a, mass=m, dim=2)
     e = 0.8
     assert nu * T * (1 - e * e) / 2 == pytest.approx(G * (1 - e * e) / 4 * T**1.5, rel=1e-13)
@@ -272,9 +273,12 @@ def test_free_cooling_follows_the_ode():
 
 def test_free_cooling_reaches_haff_law():
     """Late free cooling (~60 collisions per particle): Haff's law T_tr^-1/2 = s t + c holds
-    (the same slope in both halves of the window), T_tr/T_rot is stationary; the
-    DSMC slope and ratio are printed against the mean field's asymptotic values
-    G (A - B r_c)/2 and cooling_ratio("A") with their standard errors and the measured a2.
+    (the same slope in both halves of the window), T_tr/T_rot is stationary, and the DSMC
+    slope and ratio agree with the mean field's asymptotic values G (A - B r_c)/2 and
+    cooling_ratio("A") within 5 standard errors (over the 4 replicas) plus 5 % of the mean
+    field: the translation-rotation correlation the mean field neglects raises both (slope
+    +3.3...3.6 % in docs/dsmc.md's longer runs, +4.6 +- 0.3 % in this run; ratio +2...3 %),
+    the measured a2 accounts for < 1 %.
     """
     res = cooling(300)
     late = slice(150, None)
@@ -296,10 +300,14 @@ def test_free_cooling_reaches_haff_law():
     haff = mf.collision_prefactor() * (coeff.A - coeff.B * r_c) / 2.0
     d = 2
     a2 = d / (d + 2) * res.v4[late] / (res.T_tr[late] * d / res.gas.mass) ** 2 - 1
+    slope_err = np.std(slopes, ddof=1) / 2
+    assert_statistically_close(np.mean(slopes), haff, slope_err, floor=0.05 * haff)
+    ratio_err = ratio.mean(axis=0).std(ddof=1) / 2
+    assert_statistically_close(ratio.mean(), 1 / r_c, ratio_err, floor=0.05 / r_c)
     print(
-        f"Haff slope DSMC {np.mean(slopes):.4g} +- {np.std(slopes, ddof=1) / 2:.2g}, "
+        f"Haff slope DSMC {np.mean(slopes):.4g} +- {slope_err:.2g}, "
         f"mean field {haff:.4g} ({np.mean(slopes) / haff - 1:+.2%}); T_tr/T_rot DSMC "
-        f"{ratio.mean():.4f} +- {ratio.mean(axis=0).std(ddof=1) / 2:.4f}, mean field "
+        f"{ratio.mean():.4f} +- {ratio_err:.4f}, mean field "
         f"{1 / r_c:.4f}; a2 {a2.mean():+.4f}"
     )
 
@@ -315,7 +323,7 @@ def test_normals_follow_the_collision_kernel(dim):
 
     rng = np.random.default_rng(5)
     g = rng.normal(size=(200_000, dim))
-    nrm, gabs = hg._sample_normals(g, rng.random((200_000, dim - 1)), dim, xp=np)
+    nrm, gabs = normals.sample_normals(g, rng.random((200_000, dim - 1)), dim, xp=np)
     np.testing.assert_allclose(np.linalg.norm(nrm, axis=1), 1.0, rtol=1e-12)
     cos = -np.sum(g * nrm, axis=1) / gabs
     assert np.all(cos > 0)
@@ -362,7 +370,9 @@ def test_driven_gas_keeps_zero_momentum_and_histograms_are_thermal():
 def test_step_and_init_pair():
     gas = hg.HomogeneousGas(PAPER, rule="walton", drive=H)
     state = hg.init(gas, 64, 0, T_tr=1e-5, T_rot=2e-6)
-    assert float(hg._moments(state.x, gas)["T_tr"]) == pytest.approx(1e-5, rel=1e-12)
+    assert float(kernel.moments(state.x, gas.kernel_params())["T_tr"]) == pytest.approx(
+        1e-5, rel=1e-12
+    )
     new, info = hg.step(gas, state)
     assert float(new.time) == pytest.approx(float(info["dt"])) and float(info["dt"]) > 0
     again, _info2 = hg.step(gas, state)
@@ -390,10 +400,10 @@ def test_affine_order_is_the_cycle_walked_map(n):
     permutation; including multipliers whose cycles stay inside [n, p)."""
     from granmf._jax import jax, jnp
 
-    p = hg._next_prime(n)
+    p = rng.next_prime(n)
     for seed in range(40):
         words = jax.random.bits(jax.random.key(seed), (2,), dtype=jnp.uint64)
-        order = np.asarray(hg._pair_order(None, words, n, "affine"))
+        order = np.asarray(rng.pair_order(None, words, n, "affine"))
         a, b = 1 + int(words[0]) % (p - 1), int(words[1]) % p
         np.testing.assert_array_equal(order, _cycle_walked(a, b, p, n))
 
@@ -403,7 +413,7 @@ def test_popcount_ranks_equal_the_prefix_sum(h):
     from granmf._jax import jnp
 
     flags = np.random.default_rng(h).random(h) < 0.2
-    rank, count = hg._ranks(jnp.asarray(flags))
+    rank, count = rng.ranks(jnp.asarray(flags))
     np.testing.assert_array_equal(np.asarray(rank)[flags], np.cumsum(flags)[flags] - 1)
     assert int(count) == flags.sum()
 
@@ -413,8 +423,8 @@ def test_three_point_kicks_have_gaussian_moments():
     <x^4> = 3 (the Gaussian's); sample moments within 5 standard errors (2e6 kicks)."""
     from granmf._jax import jnp
 
-    words = hg._splitmix64(jnp.uint64(2024), jnp.arange(1_000_000))
-    x = np.concatenate([np.asarray(k) for k in hg._three_point([words], 2)])
+    words = rng.splitmix64(jnp.uint64(2024), jnp.arange(1_000_000))
+    x = np.concatenate([np.asarray(k) for k in rng.three_point([words], 2)])
     assert set(np.unique(x)) == {-math.sqrt(3), 0.0, math.sqrt(3)}
     for power, exact, var in ((1, 0.0, 1.0), (2, 1.0, 2.0), (3, 0.0, 15.0), (4, 3.0, 18.0)):
         # var: the variance of x^power under the law (E x^2k - (E x^k)^2)
@@ -428,11 +438,11 @@ def test_single_replica_is_not_vmapped_but_identical():
 
     gas = hg.HomogeneousGas(PAPER, rule="walton", drive=H)
     state = hg.init(gas, 500, 3)
-    static, consts = hg._static(gas), hg._consts(gas)
+    par = gas.kernel_params()
     x = jnp.stack([state.x, state.x])
     key = jnp.stack([state.key, state.key])
-    both = hg._jit_chunk(static, consts, x, key, jnp.zeros(2), 7, 10)
-    one = hg._jit_chunk(static, consts, x[:1], key[:1], jnp.zeros(1), 7, 10)
+    both = hg._jit_chunk(par, x, key, jnp.zeros(2), 7, 10)
+    one = hg._jit_chunk(par, x[:1], key[:1], jnp.zeros(1), 7, 10)
     x2, key2, *rest2 = both
     x1, key1, *rest1 = one
     assert np.array_equal(jax.random.key_data(key2[1]), jax.random.key_data(key1[0]))
@@ -519,6 +529,26 @@ def test_bad_input_is_refused(make, name):
 
 
 def test_notebook_runs():
-    from helpers import run_notebook
+    """Key numbers of notebook 04 (fast mode): each DSMC ratio within 5 standard errors plus
+    the documented 3 % translation-rotation excess (docs/dsmc.md) of its exact mean field, at
+    the paper's material and along mu; the late cooling ratio near model A's; three figures."""
+    from helpers import notebook_outputs, run_notebook
 
-    run_notebook("04_dsmc_homogeneous.ipynb")
+    text, images = notebook_outputs(run_notebook("04_dsmc_homogeneous.ipynb"))
+    assert images == 3
+    exact = {"constant": "A", "walton-translational": "D", "walton": "E"}
+    for rule, model in exact.items():
+        r, err = map(float, re.search(rf"DSMC {rule}\s+([\d.]+) ± ([\d.]+)", text).groups())
+        theory = models.steady_state_ratio(model, e=0.64, beta0=0.7, mu=0.14)
+        assert_statistically_close(r, theory, err, floor=0.03 * theory)
+    rows = re.findall(r"^\s+([\d.]+)\s+([\d.]+) ± ([\d.]+)\s+([\d.]+) ± ([\d.]+)\s+", text, re.M)
+    assert len(rows) == 3
+    for mu, d, d_err, w, w_err in (map(float, row) for row in rows):
+        for value, err, model in ((d, d_err, "D"), (w, w_err, "E")):
+            theory = models.steady_state_ratio(model, e=0.64, beta0=0.7, mu=mu)
+            assert_statistically_close(value, theory, err, floor=0.03 * theory)
+    late, late_err = map(
+        float, re.search(r"late T_tr/T_rot: DSMC ([\d.]+) ± ([\d.]+)", text).groups()
+    )
+    cooling = models.cooling_ratio("A", e=0.9, beta0=0.4, mu=math.inf)
+    assert_statistically_close(late, cooling, late_err, floor=0.03 * cooling)

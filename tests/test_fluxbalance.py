@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import subprocess
 import sys
 
@@ -251,7 +252,8 @@ def test_enskog_frequency_eq3_from_the_collision_integral():
     # the paper's sqrt(2 pi) n sigma g2 <v> holds with <v> the rms speed sqrt(2 T/m)
     assert sp.simplify(freq - sp.sqrt(2 * sp.pi) * n_ * sigma * g2 * sp.sqrt(2 * T / m)) == 0
     vals = {n_: 1e4, sigma: 0.006, g2: 1.3, T: 1e-5, m: 4.6e-4}
-    got = fb.enskog_collision_frequency(1e4, 1e-5, diameter=0.006, mass=4.6e-4, g2=1.3)
+    phi = 1e4 * math.pi * 0.003**2  # n = 1e4 disks per m^2 of radius 3 mm
+    got = fb.enskog_collision_frequency(1e-5, phi=phi, radius=0.003, mass=4.6e-4, g2=1.3)
     assert got == pytest.approx(float(freq.subs(vals)), rel=1e-13)
 
 
@@ -326,7 +328,10 @@ def test_monte_carlo_collisions_give_eq2_eq3_and_eq14():
     # rate: n sigma g2 * 2 pi <|g.n| Theta> (take n sigma g2 = 1)
     rate = 2 * np.pi * wt.mean()
     rate_err = 2 * np.pi * wt.std() / math.sqrt(n)
-    expected = fb.enskog_collision_frequency(1.0, t_tr, diameter=1.0, mass=cell.mass, g2=1.0)
+    # n = phi / (pi a^2) = 1 with a = 1/2: n sigma g2 = 1
+    expected = fb.enskog_collision_frequency(
+        t_tr, phi=math.pi / 4, radius=0.5, mass=cell.mass, g2=1.0
+    )
     assert_statistically_close(rate, expected, rate_err)
     # rough, constant beta0, rotational temperature at model A's steady ratio
     t_rot = t_tr * cell.q * (1 + cell.beta0) / (1 + 2 * cell.q - cell.beta0)
@@ -782,4 +787,17 @@ def test_cli_subprocess():
 
 
 def test_notebook_runs():
-    run_notebook("03_flux_balance.ipynb")
+    """Key numbers of notebook 03: r_e of Eq. (14), the fit recovering its true N_H within
+    5 standard errors, the moving wall injecting more than the fixed plane; five figures."""
+    from helpers import notebook_outputs
+
+    text, images = notebook_outputs(run_notebook("03_flux_balance.ipynb"))
+    assert images == 5
+    r_e = float(re.search(r"r_e \(Eq. 14\) = ([\d.]+)", text).group(1))
+    assert r_e == pytest.approx(fb.effective_restitution(0.64, 0.7, 0.5), abs=5e-5)
+    est, err, true = map(
+        float, re.search(r"N_H = ([\d.]+) ± ([\d.]+)  \(true ([\d.]+)\)", text).groups()
+    )
+    assert_statistically_close(est, true, err)
+    gains = [float(g) for g in re.findall(r"T_y\(moving\) / T_y\(fixed plane\) = ([\d.]+)", text)]
+    assert len(gains) == 2 and all(g > 1 for g in gains)

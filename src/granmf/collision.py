@@ -31,16 +31,24 @@ arrays inside ``jax.jit``/``jax.vmap`` (the array namespace follows the inputs).
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .params import ParameterError, check_range, is_concrete
 
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
 __all__ = [
     "RULES",
+    "array_namespace",
     "collide",
+    "collide_components",
     "collision_energy_change",
     "contact_velocity",
+    "cross_c",
+    "dot_c",
     "normal_tangential",
     "tangential_restitution",
 ]
@@ -49,7 +57,7 @@ __all__ = [
 RULES = ("constant", "walton", "walton-translational")
 
 
-def _xp(*arrays):
+def array_namespace(*arrays):
     """numpy, or jax.numpy when any input is a JAX array or tracer."""
     for a in arrays:
         if type(a).__module__.startswith("jax"):
@@ -70,30 +78,34 @@ def _dot(a, b, xp):
     return xp.sum(a * b, axis=-1)
 
 
-def contact_velocity(v1, v2, w1, w2, n, *, radius):
+def contact_velocity(
+    v1: ArrayLike, v2: ArrayLike, w1: ArrayLike, w2: ArrayLike, n: ArrayLike, *, radius: float
+) -> ArrayLike:
     """Relative velocity of the contact points, ``g_c = v1 - v2 - a (w1 + w2) x n`` (m/s).
 
     ``radius`` is the particle radius ``a`` (m); see the module docstring for shapes.
     """
-    xp = _xp(v1, v2, w1, w2, n)
+    xp = array_namespace(v1, v2, w1, w2, n)
     return v1 - v2 - radius * _cross_n(w1 + w2, n, xp)
 
 
-def normal_tangential(g, n):
+def normal_tangential(g: ArrayLike, n: ArrayLike) -> tuple[ArrayLike, ArrayLike]:
     """Split a relative velocity into ``(g . n, g - (g . n) n)`` (m/s)."""
-    xp = _xp(g, n)
+    xp = array_namespace(g, n)
     gn = _dot(g, n, xp)
     return gn, g - gn[..., None] * n
 
 
-def tangential_restitution(gn_abs, gt_abs, *, e, beta0, mu, q=0.5):
+def tangential_restitution(
+    gn_abs: ArrayLike, gt_abs: ArrayLike, *, e: float, beta0: float, mu: float, q: float = 0.5
+) -> ArrayLike:
     """Walton's tangential restitution ``min(beta0, -1 + mu (1+e) (1+1/q) |g_n|/|g_t|)``.
 
     ``gn_abs`` and ``gt_abs`` are the magnitudes of the normal and tangential relative
     velocities (m/s).  ``mu = inf`` gives the constant ``beta0``; ``mu = 0`` gives ``-1``
     (smooth).  A contact with ``g_t = 0`` sticks (``beta0``).  Dimensionless.
     """
-    xp = _xp(gn_abs, gt_abs, e, beta0, mu, q)
+    xp = array_namespace(gn_abs, gt_abs, e, beta0, mu, q)
     gt_pos = gt_abs > 0
     cot = xp.where(gt_pos, gn_abs / xp.where(gt_pos, gt_abs, 1.0), math.inf)
     use = (mu > 0) & (cot > 0)
@@ -103,7 +115,20 @@ def tangential_restitution(gn_abs, gt_abs, *, e, beta0, mu, q=0.5):
     return xp.minimum(beta0, -1.0 + (1.0 + e) * (1.0 + 1.0 / q) * mu_cot)
 
 
-def collide(v1, v2, w1, w2, n, *, e, beta0, mu=math.inf, q=0.5, radius, rule="walton"):
+def collide(
+    v1: ArrayLike,
+    v2: ArrayLike,
+    w1: ArrayLike,
+    w2: ArrayLike,
+    n: ArrayLike,
+    *,
+    e: float,
+    beta0: float,
+    mu: float = math.inf,
+    q: float = 0.5,
+    radius: float,
+    rule: str = "walton",
+) -> tuple[ArrayLike, ArrayLike, ArrayLike, ArrayLike]:
     """Post-collision velocities of a pair of rough inelastic disks or spheres.
 
     Parameters
@@ -132,10 +157,10 @@ def collide(v1, v2, w1, w2, n, *, e, beta0, mu=math.inf, q=0.5, radius, rule="wa
     check_range("q", q, 0.0, 1.0, lo_open=True)
     check_range("radius", radius, 0.0, math.inf, lo_open=True, hi_open=True)
     v1, v2, w1, w2, n = (
-        a if _xp(a) is not np else np.asarray(a, float) for a in (v1, v2, w1, w2, n)
+        a if array_namespace(a) is not np else np.asarray(a, float) for a in (v1, v2, w1, w2, n)
     )
     _check_normals(n)
-    xp = _xp(v1, v2, w1, w2, n, e, beta0, mu, q, radius)
+    xp = array_namespace(v1, v2, w1, w2, n, e, beta0, mu, q, radius)
     dim = n.shape[-1]
 
     def split(a):
@@ -144,7 +169,7 @@ def collide(v1, v2, w1, w2, n, *, e, beta0, mu=math.inf, q=0.5, radius, rule="wa
     def spin(w):
         return (w,) if dim == 2 else split(w)
 
-    v1n, v2n, w1n, w2n = _collide_components(
+    v1n, v2n, w1n, w2n = collide_components(
         split(v1), split(v2), spin(w1), spin(w2), split(n),
         e=e, beta0=beta0, mu=mu, q=q, radius=radius, rule=rule, xp=xp,
     )  # fmt: skip
@@ -165,7 +190,7 @@ def _check_normals(n) -> None:
         raise ParameterError("n", n, "unit vectors (r1 - r2)/|r1 - r2|, |n| = 1 to 1e-6")
 
 
-def _cross_c(a, b):
+def cross_c(a, b):
     """Cross product of component tuples: 2D ``w x n`` (``a = (w_z,)``) or ``n x v`` (z
     component, as a 1-tuple); 3D the usual 3-vector."""
     if len(b) == 2:
@@ -175,14 +200,15 @@ def _cross_c(a, b):
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
-def _dot_c(a, b):
+def dot_c(a, b):
+    """Dot product of component tuples ``a`` and ``b`` (elementwise over the arrays)."""
     out = a[0] * b[0]
     for x, y in zip(a[1:], b[1:], strict=True):
         out = out + x * y
     return out
 
 
-def _collide_components(v1, v2, w1, w2, n, *, e, beta0, mu, q, radius, rule, xp=np):
+def collide_components(v1, v2, w1, w2, n, *, e, beta0, mu, q, radius, rule, xp=np):
     """:func:`collide` on tuples of components (structure of arrays): the one implementation.
 
     ``v1``, ``v2``, ``n``: ``d``-tuples of arrays (m/s; unit normal); ``w1``, ``w2``: the
@@ -192,21 +218,21 @@ def _collide_components(v1, v2, w1, w2, n, *, e, beta0, mu, q, radius, rule, xp=
     ``(v1', v2', w1', w2')``.
     """
     g = tuple(a - b for a, b in zip(v1, v2, strict=True))
-    gn = _dot_c(g, n)
+    gn = dot_c(g, n)
     spin = tuple(a + b for a, b in zip(w1, w2, strict=True))
-    gc = tuple(a - radius * c for a, c in zip(g, _cross_c(spin, n), strict=True))
-    gcn = _dot_c(gc, n)
+    gc = tuple(a - radius * c for a, c in zip(g, cross_c(spin, n), strict=True))
+    gcn = dot_c(gc, n)
     gct = tuple(c - gcn * m for c, m in zip(gc, n, strict=True))
     if rule == "constant":
         beta = beta0 + xp.zeros_like(gn)
     else:
         gt_ref = gct if rule == "walton" else tuple(a - gn * m for a, m in zip(g, n, strict=True))
-        gt_abs = xp.sqrt(_dot_c(gt_ref, gt_ref))
+        gt_abs = xp.sqrt(dot_c(gt_ref, gt_ref))
         beta = tangential_restitution(xp.abs(gn), gt_abs, e=e, beta0=beta0, mu=mu, q=q)
     eta = q * (1.0 + beta) / (2.0 * (1.0 + q))
     dv = tuple(-0.5 * (1.0 + e) * gn * m - eta * c for m, c in zip(n, gct, strict=True))
     k = eta / (q * radius)
-    dw = tuple(k * c for c in _cross_c(n, gct))
+    dw = tuple(k * c for c in cross_c(n, gct))
     return (
         tuple(a + b for a, b in zip(v1, dv, strict=True)),
         tuple(a - b for a, b in zip(v2, dv, strict=True)),
@@ -215,7 +241,9 @@ def _collide_components(v1, v2, w1, w2, n, *, e, beta0, mu, q, radius, rule, xp=
     )
 
 
-def collision_energy_change(gn, gct, *, e, beta, q=0.5, mass=1.0):
+def collision_energy_change(
+    gn: ArrayLike, gct: ArrayLike, *, e: float, beta: ArrayLike, q: float = 0.5, mass: float = 1.0
+) -> ArrayLike:
     """Kinetic energy change of one collision (J).
 
     ``dE = -(m/4) [(1-e^2) g_n^2 + q/(1+q) (1-beta^2) g_t^2]``.

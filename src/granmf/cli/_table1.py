@@ -5,7 +5,7 @@ For each run (phi, A, A omega) the cold-zone ``T_y/T_x`` and ``T_tr/T_rot`` are 
 1000 s per run; ``--method dsmc``: :func:`granmf.dsmc.cell.run`) and printed with their
 standard errors next to the measured values; then the flux balance, Eq. (13), is fed with
 the simulated ``N_H``, ``H_H``, ``R_T`` and compared with the simulated cold-zone ``T_y``
-(:func:`granmf.dsmc.cell.flux_balance_check`).
+(:func:`granmf.fluxbalance.flux_balance_check`).
 
 ``--out FILE.npz`` keeps the finished runs (written atomically after every run, in the
 format of :func:`granmf.dsmc.save_checkpoint`: the results are JSON in its header) and a
@@ -226,8 +226,8 @@ def _result(row):
 
 
 def _flux_check(rows, cell_results):
-    from ..dsmc.cell import flux_balance_check
     from ..experiment import TABLE1
+    from ..fluxbalance import flux_balance_check
 
     cases = [TABLE1[r["run"] - 1] for r in rows]
     return flux_balance_check([c.cell for c in cases], [c.a_omega for c in cases], cell_results)

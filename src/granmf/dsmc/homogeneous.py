@@ -1,80 +1,48 @@
 """DSMC of the spatially homogeneous gas of rough inelastic disks (2D) or spheres (3D).
 
-The sampler simulates the Enskog-Boltzmann equation of a homogeneous gas (the setting of the
-mean-field Eq. (1) of Grasselli, Bossis & Morini and of Herbst et al.'s models A-E): ``N``
-particles with translational velocities ``v`` (m/s) and angular velocities ``w`` (rad/s),
-colliding with the rules of :func:`granmf.collide`, optionally driven by a white-noise
-thermostat on the translational velocities.
+Contract: :func:`run_homogeneous` samples the Enskog-Boltzmann equation of a homogeneous gas
+(the setting of the paper's mean-field Eq. (1) and of Herbst et al.'s models A-E): ``N``
+particles (velocities m/s, angular velocities rad/s) colliding by :func:`granmf.collide` at
+Enskog's rate ``kappa |g_ij| / (N - 1)`` per pair (simulated time is physical time, s),
+freely cooling or heated by a white-noise thermostat of power ``H`` (J/s, ``d T_tr/dt = H``),
+and returns a :class:`DSMCResult`.  Temperatures per degree of freedom (J).  Same key, same
+numbers; checkpointed and resumable (:func:`granmf.dsmc.run_chunked`).
 
-Collision rate (simulated time is physical time)
-    A pair ``(i, j)`` collides at the Enskog rate ``lambda_ij = kappa |g_ij| / (N - 1)`` with
-    ``g_ij = v_i - v_j`` and ``kappa = n sigma^(d-1) g2(phi) k_d``: ``n`` the number density
-    (``phi / (pi a^2)`` in 2D, ``phi / (4/3 pi a^3)`` in 3D), ``sigma = 2a`` the diameter,
-    ``g2`` the contact value of the pair correlation (Henderson in 2D, Carnahan-Starling in 3D,
-    :func:`granmf.models.pair_correlation`)
-    and ``k_d = int dn Theta(-g.n) |g.n| / |g|`` = 2 (2D), pi (3D).  Each particle thus
-    collides at ``nu = kappa <|g|>`` per second, i.e. ``nu = 2 n sigma g2 sqrt(pi T_tr/m)``
-    for 2D Maxwellian disks (:func:`enskog_collision_frequency`).
-
-Algorithm (Babovsky's disjoint pairing with a rigorous majorant; exact in expectation)
-    Each step pairs all particles into ``N // 2`` disjoint candidate pairs, draws the normal
-    ``n`` of each pair from the collision kernel ``Theta(-g.n) |g.n|`` (so no candidate is
-    wasted on a receding or grazing normal) and accepts the pair with probability
-    ``|g| / g_max``, where ``g_max = 2 max_i |v_i|`` (the total momentum is zero) bounds
-    every ``|g_ij|`` -- never a truncated probability.  The
-    step lasts ``dt = f_pair / (kappa g_max)``, ``f_pair = 2 (N // 2) / N`` the fraction of
-    particles paired, so the expected number of collisions of a pair per unit time is exactly
-    ``lambda_ij``.  The acceptance rate is ``<|g|> / g_max`` (about 0.19 for ``N = 1e5``
-    Maxwellian disks; see ``docs/dsmc.md`` for what bounds the throughput).
-    The pairing is a fresh random affine permutation ``k -> (a k + b) mod P`` (``P >= N``
-    prime, cycle-walked into ``[0, N)``) of the storage positions at every step, the pairs
-    are ``(order[k], order[k + N//2])``, so a step costs no sort; ``pairing="random"`` uses
-    a full ``jax.random.permutation`` instead (slow, for cross-checks).
-    The acceptance is the time-step criterion, not wasted work: a higher acceptance at the
-    same cost per step means a longer step (see ``docs/dsmc.md``, "kernel bands").
-
-Implementation (speed; see ``docs/dsmc.md``)
-    Inside a jitted chunk the state is a tuple of component arrays (structure of arrays) and
-    the collision is :func:`granmf.collision._collide_components`, the component form that
-    :func:`granmf.collide` itself uses; only the accepted pairs are gathered and collided
-    (:func:`_collide_accepted`, exact); only the velocities are gathered for the
-    acceptance test, the state keeps its storage order.  The random numbers of a step come from one
-    threefry call (a 64-bit seed and the pairing) and a counter-based SplitMix64 stream
-    (:func:`_splitmix64`) evaluated inside the loops that use them; thermostat kicks from
-    the three-point law of weak order-2 schemes (:func:`_three_point`).
-
-Thermostat
-    After the collisions of a step each velocity component receives an independent kick of
-    variance ``H dt / m`` whose first five moments are the Gaussian's (rescaled by
-    ``sqrt(N/(N-1))``, then the mean velocity -- the mean kick, up to rounding -- removed,
-    so total momentum stays zero and
-    ``d T_tr/dt = H`` exactly in the mean): the ``H`` of Eq. (1), power ``(d/2) H`` per
-    particle.  ``H = 0`` is free cooling.
-
-Temperatures follow the package conventions (per degree of freedom, joules): 2D
-``T_tr = m <v_x^2 + v_y^2> / 2``, ``T_rot = I <w^2>``; 3D ``T_tr = m <|v|^2> / 3``,
-``T_rot = I <|w|^2> / 3``; ``I = q m a^2``.
+Shape (as in jax-md): :func:`init` and :func:`step` (:mod:`granmf.dsmc.gas`,
+:mod:`granmf.dsmc.kernel`) on a :class:`GasState`; ``run_homogeneous`` scans the same kernel
+function :func:`granmf.dsmc.kernel.advance` in jitted chunks; random numbers in
+:mod:`granmf.dsmc.rng`, the result in :mod:`granmf.dsmc.homogeneous_result`, numpy diagnostics
+in :mod:`granmf.dsmc.diagnostics`.  Algorithm (Babovsky's disjoint pairing with a rigorous
+majorant), thermostat and speed notes: ``docs/dsmc.md``.
 
 References: G. A. Bird, *Molecular Gas Dynamics and the Direct Simulation of Gas Flows*
 (1994); H. Babovsky, Math. Methods Appl. Sci. 8, 223 (1986); J. M. Montanero and A. Santos,
-Granular Matter 2, 53 (2000) (white-noise thermostat in DSMC); O. Herbst, P. Mueller,
-M. Otto, A. Zippelius, Phys. Rev. E 70, 051313 (2004) (models A-E).
+Granular Matter 2, 53 (2000); O. Herbst et al., Phys. Rev. E 70, 051313 (2004).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 from functools import partial
 
 import numpy as np
 
 from .._jax import jax, jnp
-from ..collision import RULES, _collide_components, _cross_c, _dot_c, collide
-from ..models import pair_correlation
-from ..params import Material, ParameterError, check_dim, check_packing, check_range
+from ..params import ParameterError
 from ._checkpoint import run_chunked
 from ._start import check_start
+from .diagnostics import balance_ratio, collision_rates
+from .gas import (
+    GasParams,
+    GasState,
+    HomogeneousGas,
+    as_key,
+    check_n,
+    enskog_collision_frequency,
+    init,
+)
+from .homogeneous_result import HIST_RANGE, HISTS, SERIES, DSMCResult
+from .kernel import advance, moments_c, start, step
 
 __all__ = [
     "DSMCResult",
@@ -88,583 +56,16 @@ __all__ = [
     "step",
 ]
 
-#: ``int dn Theta(-g.n) |g.n| / |g|`` over unit normals: 2 for disks, pi for spheres.
-_KERNEL_NORM = {2: 2.0, 3: math.pi}
-#: ``<|g|> / sqrt(T/m)`` for the Maxwellian relative velocity (variance 2T/m per component).
-_MEAN_REL_SPEED = {2: math.sqrt(math.pi), 3: 4.0 / math.sqrt(math.pi)}
 
-
-def _number_density(phi, radius, dim):
-    if dim == 2:
-        return phi / (math.pi * radius**2)
-    return phi / (4.0 / 3.0 * math.pi * radius**3)
-
-
-def _kappa(phi, radius, dim):
-    """``n sigma^(d-1) g2 k_d`` (m^-1): the collision frequency per unit relative speed."""
-    n = _number_density(phi, radius, dim)
-    return n * (2.0 * radius) ** (dim - 1) * pair_correlation(phi, dim=dim) * (_KERNEL_NORM[dim])
-
-
-def enskog_collision_frequency(T_tr, *, phi, radius, mass, dim: int = 2):
-    """Enskog collision frequency per particle of a Maxwellian gas (1/s).
-
-    ``nu = kappa <|g|>``: 2D ``2 n sigma g2 sqrt(pi T_tr/m)``, 3D
-    ``4 n sigma^2 g2 sqrt(pi T_tr/m)``; ``T_tr`` per degree of freedom (J), ``radius`` (m),
-    ``mass`` (kg).  In 2D this is the inverse Enskog time of the paper's Eq. (3),
-    :func:`granmf.fluxbalance.enskog_collision_frequency`, with the paper's ``<v>`` read as
-    the rms speed ``sqrt(2 T/m)`` (``docs/fluxbalance.md``; tested).
-    """
-    dim = check_dim(dim)
-    check_packing(phi, dim)
-    check_range("radius", radius, 0.0, math.inf, lo_open=True)
-    check_range("mass", mass, 0.0, math.inf, lo_open=True)
-    check_range("T_tr", T_tr, 0.0, math.inf)
-    return _kappa(phi, radius, dim) * _MEAN_REL_SPEED[dim] * np.sqrt(np.asarray(T_tr) / mass)
-
-
-@dataclass(frozen=True)
-class HomogeneousGas:
-    """Physical parameters of a homogeneous DSMC run (immutable).
-
-    Parameters
-    ----------
-    material:
-        :class:`granmf.Material` (``e``, ``beta0``, ``mu``, ``q``).
-    rule:
-        Tangential restitution rule of :func:`granmf.collide`: ``"constant"``,
-        ``"walton-translational"`` or ``"walton"``.
-    phi:
-        Packing (area/volume) fraction, entering ``g2`` and the number density.
-    radius, mass:
-        Particle radius ``a`` (m) and mass ``m`` (kg); default the paper's brass disks
-        (``sigma = 6 mm``, ``m = 4.6e-4 kg``).
-    drive:
-        ``H`` of Eq. (1) (J/s, ``>= 0``): ``d T_tr/dt`` supplied by the white-noise
-        thermostat; ``0`` is free cooling.
-    dim:
-        2 (disks) or 3 (spheres).
-    majorant_factor:
-        ``g_max`` multiplier ``>= 1``; values above 1 shorten the step (and lower the
-        acceptance) to check the time-splitting error of the thermostat.
-    pairing:
-        ``"affine"`` (default, a random affine permutation per step) or ``"random"`` (a full
-        random permutation per step).
-    """
-
-    material: Material
-    rule: str = "walton"
-    phi: float = 0.166
-    radius: float = 3.0e-3
-    mass: float = 4.6e-4
-    drive: float = 0.0
-    dim: int = 2
-    majorant_factor: float = 1.0
-    pairing: str = "affine"
-
-    def __post_init__(self):
-        if not isinstance(self.material, Material):
-            raise ParameterError("material", self.material, "a granmf.Material")
-        if self.rule not in RULES:
-            raise ParameterError("rule", self.rule, "{" + ", ".join(RULES) + "}")
-        check_dim(self.dim)
-        check_packing(self.phi, self.dim)
-        if self.phi == 0:  # no collisions: the DSMC time step is undefined
-            raise ParameterError("phi", self.phi, "(0, close packing) for a colliding gas")
-        check_range("radius", self.radius, 0.0, math.inf, lo_open=True)
-        check_range("mass", self.mass, 0.0, math.inf, lo_open=True)
-        check_range("drive", self.drive, 0.0, math.inf)
-        check_range("majorant_factor", self.majorant_factor, 1.0, math.inf)
-        if self.pairing not in ("affine", "random"):
-            raise ParameterError("pairing", self.pairing, "{affine, random}")
-
-    @property
-    def inertia(self) -> float:
-        """Moment of inertia ``I = q m a^2`` (kg m^2)."""
-        return self.material.q * self.mass * self.radius**2
-
-    @property
-    def kappa(self) -> float:
-        """Collision frequency per unit relative speed, ``n sigma^(d-1) g2 k_d`` (1/m)."""
-        return _kappa(self.phi, self.radius, self.dim)
-
-    def collision_frequency(self, T_tr):
-        """Maxwellian Enskog collision frequency per particle at ``T_tr`` (1/s)."""
-        return enskog_collision_frequency(
-            T_tr, phi=self.phi, radius=self.radius, mass=self.mass, dim=self.dim
-        )
-
-    def meanfield_params(self):
-        """The same gas as :class:`granmf.meanfield.MeanFieldParams` (for Eq. (1))."""
-        from ..meanfield import MeanFieldParams
-
-        return MeanFieldParams(self.material, self.phi, self.radius, self.mass, self.dim)
-
-    def steady_temperature_guess(self) -> float:
-        """Rough steady ``T_tr`` (J) of a driven gas, used as the default initial condition.
-
-        Energy balance ``H = (1 - r_e^2) nu(T) T / d`` of smooth particles with the effective
-        restitution ``r_e^2 = e^2 - q (1 - beta0^2) / (1 + 2q - beta0)`` of McNamara & Luding
-        (the paper's Eq. (14)).  Only a starting point: the run relaxes to the true state.
-        """
-        m = self.material
-        re2 = m.e**2 - m.q * (1.0 - m.beta0**2) / (1.0 + 2.0 * m.q - m.beta0)
-        loss = max(1.0 - re2, 1e-3)
-        nu1 = self.kappa * _MEAN_REL_SPEED[self.dim] / math.sqrt(self.mass)
-        return (self.drive * self.dim / (loss * nu1)) ** (2.0 / 3.0)
-
-
-@jax.tree_util.register_dataclass
-@dataclass(frozen=True)
-class GasState:
-    """State of the simulated gas (a JAX pytree).
-
-    ``x``: ``(N, d + r)`` array, each row a particle's velocity (m/s, ``d`` components)
-    followed by its angular velocity (rad/s, ``r`` = 1 in 2D, 3 in 3D), in a fixed storage
-    order (the pairing permutes indices, not the state).  ``key``: the ``jax.random`` key.
-    ``time``: physical time (s).
-    """
-
-    x: jax.Array
-    key: jax.Array
-    time: jax.Array = field(default_factory=lambda: jnp.zeros(()))
-
-    @property
-    def v(self):
-        """Translational velocities (m/s), shape ``(..., N, d)``."""
-        return _split(self.x, 2 if self.x.shape[-1] == 3 else 3)[0]
-
-    @property
-    def w(self):
-        """Angular velocities (rad/s): ``(..., N)`` in 2D, ``(..., N, 3)`` in 3D."""
-        return _split(self.x, 2 if self.x.shape[-1] == 3 else 3)[1]
-
-
-def _split(x, dim):
-    v = x[..., :dim]
-    w = x[..., dim] if dim == 2 else x[..., dim:]
-    return v, w
-
-
-def _columns(x):
-    """The state array ``(..., N, d + r)`` as a tuple of its ``d + r`` component arrays."""
-    return tuple(x[..., k] for k in range(x.shape[-1]))
-
-
-def _moments(x, gas):
-    """``{T_tr, T_rot, v4 = <|v|^4>, w4 = <|w|^4>, vw = <|v|^2 |w|^2>}`` of a state (SI)."""
-    return _moments_c(_columns(x), gas)[0]
-
-
-def _moments_c(c, gas):
-    """:func:`_moments` of the component tuple ``c``, and ``max |v_i|^2``."""
-    v2 = _dot_c(c[: gas.dim], c[: gas.dim])
-    w2 = _dot_c(c[gas.dim :], c[gas.dim :])
-    # one pass over the state: a variadic reduction of the five sums and the maximum
-    zero = jnp.zeros((), v2.dtype)
-    *sums, v2max = jax.lax.reduce(
-        (v2, w2, v2 * v2, w2 * w2, v2 * w2, v2),
-        (zero,) * 5 + (jnp.asarray(-jnp.inf, v2.dtype),),
-        lambda a, b: (*(x + y for x, y in zip(a[:5], b[:5], strict=True)), jnp.maximum(a[5], b[5])),
-        (v2.ndim - 1,),
-    )
-    v2m, w2m, v4, w4, vw = (x / v2.shape[-1] for x in sums)
-    moments = {
-        "T_tr": gas.mass * v2m / gas.dim,
-        "T_rot": gas.inertia * w2m / (1 if gas.dim == 2 else 3),
-        "v4": v4,
-        "w4": w4,
-        "vw": vw,
-    }
-    return moments, v2max
-
-
-def init(gas: HomogeneousGas, n: int, key, *, T_tr=None, T_rot=None) -> GasState:
-    """A Maxwellian initial state of ``n`` particles at exactly ``T_tr`` and ``T_rot`` (J).
-
-    Velocities and angular velocities are Gaussian, the total momentum is removed and both
-    temperatures are rescaled to the requested values.  Defaults: for a driven gas
-    ``T_tr = gas.steady_temperature_guess()``; for free cooling ``T_tr = 1e-5`` J (the order
-    of ``m (A omega)^2`` in the paper's cell); ``T_rot = T_tr``.  ``key`` is a ``jax.random``
-    key (or an int seed).
-    """
-    n = _check_n(n)
-    if T_tr is None:
-        T_tr = gas.steady_temperature_guess() if gas.drive > 0 else 1.0e-5
-    if T_rot is None:
-        T_rot = T_tr
-    check_range("T_tr", T_tr, 0.0, math.inf, lo_open=True)
-    check_range("T_rot", T_rot, 0.0, math.inf)
-    key = _as_key(key)
-    key, kv, kw = jax.random.split(key, 3)
-    d, r = gas.dim, (1 if gas.dim == 2 else 3)
-    v = jax.random.normal(kv, (n, d))
-    v = v - jnp.mean(v, axis=0)
-    w = jax.random.normal(kw, (n, r))
-    v = v * jnp.sqrt(T_tr * d / (gas.mass * jnp.mean(jnp.sum(v * v, axis=-1))))
-    w_scale = jnp.sqrt(T_rot * r / (gas.inertia * jnp.mean(jnp.sum(w * w, axis=-1))))
-    w = w * jnp.where(T_rot > 0, w_scale, 0.0)
-    return GasState(x=jnp.concatenate([v, w], axis=-1), key=key, time=jnp.zeros(()))
-
-
-def _check_n(n) -> int:
-    if isinstance(n, bool) or not float(n).is_integer():
-        raise ParameterError("n", n, "an integer >= 2")
-    n = int(n)
-    if n < 2:
-        raise ParameterError("n", n, "[2, inf) particles")
-    return n
-
-
-def _as_key(key):
-    if isinstance(key, (int, np.integer)):
-        return jax.random.key(int(key))
-    return key
-
-
-def _next_prime(n: int) -> int:
-    """The smallest prime ``>= max(n, 2)``."""
-    p = max(int(n), 2)
-    while any(p % d == 0 for d in range(2, math.isqrt(p) + 1)):
-        p += 1
-    return p
-
-
-def _sample_normals(g, u, dim, xp=jnp):
-    """Unit normals ``n`` with density ``Theta(-g.n) |g.n|`` given ``g`` (shape ``(P, d)``).
-
-    2D: ``n = -cos(t) g_hat + sin(t) g_perp`` with ``sin(t) = 2u - 1`` (density ``cos(t)/2``
-    on ``|t| < pi/2``).  3D: ``n = -normalize(g_hat + s)`` with ``s`` uniform on the sphere
-    (Lambert's cosine law).  ``u`` holds 1 (2D) or 2 (3D) uniforms per pair; ``xp`` is
-    ``jax.numpy`` or ``numpy``.  Returns ``(n, |g|)``.
-    """
-    nrm, gabs = _normal_components(_columns(g), _columns(u[..., : dim - 1]), xp)
-    return xp.stack(nrm, axis=-1), gabs
-
-
-def _normal_components(g, u, xp):
-    """:func:`_sample_normals` on component tuples ``g`` (``d`` arrays) and ``u`` (``d - 1``)."""
-    gabs = xp.sqrt(_dot_c(g, g))
-    pos = gabs > 0
-    inv = xp.where(pos, 1.0 / xp.where(pos, gabs, 1.0), 0.0)
-    ghat = tuple(a * inv for a in g)
-    ghat = (xp.where(pos, ghat[0], 1.0), *ghat[1:])  # g = 0: any unit vector
-    if len(g) == 2:
-        s = 2.0 * u[0] - 1.0
-        c = xp.sqrt(xp.maximum(1.0 - s * s, 0.0))
-        return (-c * ghat[0] - s * ghat[1], -c * ghat[1] + s * ghat[0]), gabs
-    z = 2.0 * u[0] - 1.0
-    ph = 2.0 * math.pi * u[1]
-    rho = xp.sqrt(xp.maximum(1.0 - z * z, 0.0))
-    m = (ghat[0] + rho * xp.cos(ph), ghat[1] + rho * xp.sin(ph), ghat[2] + z)
-    mn = xp.sqrt(_dot_c(m, m))
-    ok = mn > 1e-12
-    inv = xp.where(ok, 1.0 / xp.where(ok, mn, 1.0), 0.0)
-    return tuple(-xp.where(ok, a * inv, b) for a, b in zip(m, ghat, strict=True)), gabs
-
-
-def _pair_order(key, words, n, pairing):
-    """Index array of the new storage order; positions ``(k, k + n//2)`` form the pairs.
-
-    ``"affine"``: ``y -> (a y + b) mod P`` with ``P >= n`` prime, ``a = 1 + words[0] mod
-    (P - 1)`` uniform in ``[1, P)`` and ``b = words[1] mod P`` in ``[0, P)`` (``words``: two
-    random uint64, modulo bias < P 2^-64), restricted to ``[0, n)`` by cycle walking
-    (re-apply until the image is ``< n``), a bijection of ``[0, n)``.  A prime modulus
-    matters: modulo an even ``n`` every multiplier is odd, so the partners of a pair
-    (previous positions ``y`` and ``y + a n/2 = y + n/2 mod n``) would be the same at every
-    step (with pairs ``(2k, 2k+1)``: always an even with an odd position, which conserves
-    the staggered spin sum -- observed in free cooling).  ``"random"``: a full permutation
-    from ``key``.
-    """
-    if pairing == "random":
-        return jax.random.permutation(jax.random.fold_in(key, 1), n)
-    p = _next_prime(n)
-    a = (1 + words[0] % jnp.uint64(p - 1)).astype(jnp.int64)
-    b = (words[1] % jnp.uint64(p)).astype(jnp.int64)
-    y = _affine_mod(a, b, p, jnp.arange(n, dtype=jnp.int32))
-    if p == n:
-        return y
-    # cycle walking touches only the k whose image t lies in [n, p): k = a^-1 (t - b) mod p
-    t = jnp.arange(n, p, dtype=jnp.int64)
-    k = (_inverse_mod(a, p) * (t - b)) % p  # k >= n: not in the domain, dropped below
-    z = jax.lax.while_loop(  # (a cycle inside [n, p) has no k < n: not walked)
-        lambda z: jnp.any(z >= n),
-        lambda z: jnp.where(z >= n, (a * z + b) % p, z),
-        jnp.where(k < n, t, 0),
-    )
-    return y.at[k].set(z.astype(y.dtype), mode="drop")
-
-
-def _affine_mod(a, b, p: int, k):
-    """``(a k + b) mod p`` for ``0 <= a, b < p`` and ``0 <= k < p`` (int32; int64 in the
-    exact-integer fallback for ``p^2 >= 2^53``).
-
-    In float64 while ``p^2 < 2^53`` (every intermediate an exact integer; the floor of the
-    rounded quotient is off by at most one, corrected): int64 division is not vectorised
-    on x86 and cost 0.3 ms per 10^5 elements.
-    """
-    if p * p >= 2**53:
-        return ((a * k.astype(jnp.int64) + b) % p).astype(jnp.int64)
-    x = a.astype(jnp.float64) * k.astype(jnp.float64) + b.astype(jnp.float64)
-    r = x - jnp.floor(x * (1.0 / p)) * p
-    r = jnp.where(r < 0, r + p, jnp.where(r >= p, r - p, r))
-    return r.astype(jnp.int32)
-
-
-def _inverse_mod(a, p: int):
-    """``a^-1 mod p`` (int64 scalar ``a``, ``p`` prime ``< 2^31``): ``a^(p-2)`` by squaring."""
-    result, base, e = jnp.int64(1), a % p, p - 2
-    while e:
-        if e & 1:
-            result = result * base % p
-        base = base * base % p
-        e >>= 1
-    return result
-
-
-#: SplitMix64 constants (Steele, Lea & Flood, OOPSLA 2014): the Weyl increment and the
-#: finaliser multipliers (Stafford's "Mix13").
-_GOLDEN, _MIX1, _MIX2 = 0x9E3779B97F4A7C15, 0xBF58476D1CE4E5B9, 0x94D049BB133111EB
-_LOW32 = 0xFFFFFFFF
-
-
-def _splitmix64(seed, k):
-    """Words ``k`` (a uint64 array of counters) of the SplitMix64 sequence of ``seed``.
-
-    A counter-based generator (word ``k`` is a bijective mix of ``seed + (k + 1) golden``),
-    so every word is computed independently, inside the loop that consumes it: about
-    1 ns per 64 bits on one core, against ~6 ns per 32 bits for threefry.  SplitMix64
-    passes BigCrush; each step takes a fresh 64-bit seed (threefry) from the run's
-    ``jax.random`` key, so the same key gives the same numbers.
-    """
-    z = seed + jnp.uint64(_GOLDEN) * (k.astype(jnp.uint64) + jnp.uint64(1))
-    z = (z ^ (z >> 30)) * jnp.uint64(_MIX1)
-    z = (z ^ (z >> 27)) * jnp.uint64(_MIX2)
-    return z ^ (z >> 31)
-
-
-def _pair_uniforms(seed, k, h: int, dim: int):
-    """The uniforms of the pairs ``k`` (int array, ``0 <= k < h``): the acceptance uniform
-    and the ``d - 1`` uniforms of the normal, from the words ``k`` (and ``h + k`` in 3D)."""
-    words = [_splitmix64(seed, k + j * h) for j in range(dim - 1)]
-    u = [_uniform32(words[0] >> 32), _uniform32(words[0] & _LOW32)]
-    return u + ([_uniform32(words[1] >> 32)] if dim == 3 else [])
-
-
-def _uniform32(bits):
-    """Uniforms in ``(0, 1)`` from 32 bits each (``bits < 2^32``): ``(k + 1/2) 2^-32``.
-
-    The 2^-32 granularity biases an acceptance probability by less than 1e-9.
-    """
-    return (bits.astype(jnp.uint32).astype(jnp.float64) + 0.5) * 2.0**-32
-
-
-#: ``round(2^32 / 6)``: a 32-bit uniform below it has probability 1/6 (to 1e-10).
-_SIXTH = round(2**32 / 6)
-
-
-def _three_point(words, count: int):
-    """``count`` arrays of thermostat kicks of unit variance, two per 64-bit word of ``words``.
-
-    The three-point law ``P(+-sqrt 3) = 1/6``, ``P(0) = 2/3`` of the simplified weak
-    order-2 schemes for stochastic differential equations (Kloeden & Platen, *Numerical
-    Solution of Stochastic Differential Equations*, 1992, Sec. 14.2): its moments equal the
-    Gaussian's up to the fifth (0, 1, 0, 3, 0), so a kick of variance ``H dt / m`` adds
-    the white-noise thermostat's variance and no fourth cumulant to the velocities; the
-    first difference is the sixth moment (9 against 15), an ``O(dt^3)`` effect.  From 32
-    bits each (the variance is ``1 + 8e-10``): no logarithm, no table.
-    """
-    out = []
-    for w in words:
-        for bits in ((w >> 32).astype(jnp.uint32), (w & _LOW32).astype(jnp.uint32)):
-            plus = (bits < _SIXTH).astype(jnp.float64)
-            minus = (bits >= 2**32 - _SIXTH).astype(jnp.float64)
-            out.append(math.sqrt(3.0) * (plus - minus))
-    return out[:count]
-
-
-def _ranks(accepted):
-    """Exclusive prefix count of the boolean array ``accepted`` (the slot of each True) and
-    the total: bits packed in 32-bit words, ranks by ``population_count`` and a prefix sum
-    over the words (three times faster than ``cumsum`` over the flags on XLA-CPU)."""
-    h = accepted.shape[-1]
-    shifts = jnp.arange(32, dtype=jnp.uint32)
-    words = jnp.pad(accepted, (0, (-h) % 32)).reshape(-1, 32).astype(jnp.uint32) << shifts
-    words = jnp.sum(words, axis=1, dtype=jnp.uint32)
-    counts = jax.lax.population_count(words).astype(jnp.int32)
-    before = jnp.cumsum(counts) - counts
-    below = jax.lax.population_count(words[:, None] & ((jnp.uint32(1) << shifts) - 1))
-    return (before[:, None] + below.astype(jnp.int32)).ravel()[:h], before[-1] + counts[-1]
-
-
-def _collide_accepted(c, accepted, order, seed, consts, gas: HomogeneousGas):
-    """Collide the accepted pairs ``(order[k], order[k + N//2])`` of the component tuple
-    ``c`` (exact).
-
-    The accepted pairs (about a fifth) are compacted: :func:`_ranks` gives each its slot and
-    one scatter writes the table of slots; batches of ``M = 256 + N/64`` slots gather their
-    pairs, draw their normals from the same counter-based words as every other pair would
-    use, collide them and scatter the results back.  A ``while_loop`` runs until every
-    accepted pair is done, so no collision is ever dropped; the unused slots of the last
-    batch point out of range (gathered as zeros, scatter dropped).
-    """
-    n, dim = c[0].shape[-1], gas.dim
-    h = n // 2
-    m = min(h, 256 + h // 32)
-    rank, count = _ranks(accepted)
-    slots = jnp.full(h + m, n, jnp.int32)  # n: an empty slot
-    slots = slots.at[jnp.where(accepted, rank, h + m)].set(
-        jnp.arange(h, dtype=jnp.int32), mode="drop", unique_indices=True
-    )
-
-    def batch(state):
-        c, start = state
-        k = jax.lax.dynamic_slice(slots, (start,), (m,))
-        i1, i2 = (order.at[j].get(mode="fill", fill_value=n) for j in (k, k + h))
-        y1 = tuple(a.at[i1].get(mode="fill", fill_value=0.0) for a in c)
-        y2 = tuple(a.at[i2].get(mode="fill", fill_value=0.0) for a in c)
-        g = tuple(a - b for a, b in zip(y1[:dim], y2[:dim], strict=True))
-        nrm, _ = _normal_components(g, _pair_uniforms(seed, k, h, dim)[1:], jnp)
-        v1, v2, w1, w2 = _collide_components(
-            y1[:dim], y2[:dim], y1[dim:], y2[dim:], nrm,
-            e=consts["e"], beta0=consts["beta0"], mu=consts["mu"], q=consts["q"],
-            radius=gas.radius, rule=gas.rule, xp=jnp,
-        )  # fmt: skip
-        c = tuple(
-            a.at[i1].set(p, mode="drop").at[i2].set(q, mode="drop")
-            for a, p, q in zip(c, v1 + w1, v2 + w2, strict=True)
-        )
-        return c, start + m
-
-    c, _ = jax.lax.while_loop(lambda s: s[1] < count, batch, (c, jnp.int32(0)))
-    return c
-
-
-def _step_components(c, v2max, key, consts, gas: HomogeneousGas):
-    """One DSMC step on the component tuple ``c``; returns ``(c, dt, accepted, gamma,
-    gamma12)``.
-
-    ``v2max = max |v_i|^2`` gives the majorant ``g_max = 2 sqrt(v2max)`` of every
-    ``|v_i - v_j|``.  ``gamma``/``gamma12`` are the impact angles (rad, between ``n`` and the
-    contact / the translational relative velocity) of all candidate pairs, ``accepted`` their
-    mask.  The pairs are the particles ``(order[k], order[k + N//2])`` of a fresh random
-    order (:func:`_pair_order`); the state keeps its storage order, only the velocities
-    are gathered for the acceptance test and only the accepted pairs are collided
-    (:func:`_collide_accepted`).
-    """
-    n, dim = c[0].shape[-1], gas.dim
-    h = n // 2
-    head = jax.random.bits(key, (3,), dtype=jnp.uint64)  # the step's only threefry call
-    seed = head[0]
-    order = _pair_order(key, head[1:], n, gas.pairing)
-    o1, o2 = order[:h], order[h : 2 * h]
-    g = tuple(a[o1] - a[o2] for a in c[:dim])
-    u = _pair_uniforms(seed, jnp.arange(h), h, dim)
-    g_max = 2.0 * gas.majorant_factor * jnp.sqrt(v2max)
-    accepted = (u[0] * g_max) ** 2 < _dot_c(g, g)  # u < |g| / g_max
-    spin = tuple(a[o1] + a[o2] for a in c[dim:])  # (pre-collision, for the angles)
-    c = _collide_accepted(c, accepted, order, seed, consts, gas)
-    dt = (2 * h / n) / (consts["kappa"] * jnp.where(g_max > 0, g_max, jnp.inf))
-    if gas.drive > 0:
-        # words [0, (d-1) h) served the pairs; the kicks take the next n (2D) or 2n (3D)
-        kick_words = [
-            _splitmix64(seed, jnp.arange(n) + ((dim - 1) * h + k * n))
-            for k in range((dim + 1) // 2)
-        ]
-        scale = math.sqrt(n / (n - 1)) * jnp.sqrt(consts["drive"] * dt / gas.mass)
-        v = tuple(a + k * scale for a, k in zip(c, _three_point(kick_words, dim), strict=False))
-        # remove the total momentum (= the mean kick, up to rounding): each kick is
-        # generated once, and the velocity mean is a cheap second pass
-        c = tuple(a - jnp.mean(a) for a in v) + c[dim:]
-    # impact angles of all candidate pairs (for the histograms of a chunk's last step only:
-    # unused inside the scan, where XLA drops them); same words, hence the same normals
-    nrm, gabs = _normal_components(g, u[1:], jnp)
-    gn = -_dot_c(g, nrm)
-    gc = tuple(a - gas.radius * b for a, b in zip(g, _cross_c(spin, nrm), strict=True))
-    gc_abs = jnp.sqrt(_dot_c(gc, gc))
-    gamma = jnp.arccos(jnp.clip(-gn / jnp.where(gc_abs > 0, gc_abs, 1.0), -1.0, 1.0))
-    gamma12 = jnp.arccos(jnp.clip(-gn / jnp.where(gabs > 0, gabs, 1.0), -1.0, 1.0))
-    return c, dt, accepted, gamma, gamma12
-
-
-def _consts(gas: HomogeneousGas):
-    m = gas.material
-    return {
-        "e": jnp.asarray(m.e, float),
-        "beta0": jnp.asarray(m.beta0, float),
-        "mu": jnp.asarray(m.mu, float),
-        "q": jnp.asarray(m.q, float),
-        "kappa": jnp.asarray(gas.kappa, float),
-        "drive": jnp.asarray(gas.drive, float),
-    }
-
-
-def step(gas: HomogeneousGas, state: GasState):
-    """Advance ``state`` by one DSMC step (see the module docstring).
-
-    Returns ``(state, info)`` with ``info`` a dict: ``dt`` (s), ``collisions`` (accepted pairs),
-    ``time`` (s), ``T_tr``, ``T_rot`` (J), ``v4`` = ``<|v|^4>``, ``w4`` = ``<|w|^4>`` after
-    the step.  Jitted; the same key gives the same numbers.
-    """
-    return _jit_step(_static(gas), _consts(gas), state)
-
-
-def _static(gas: HomogeneousGas) -> HomogeneousGas:
-    """``gas`` with the traced parameters set to fixed placeholders, as the static (hashable)
-    jit argument."""
-    return HomogeneousGas(
-        material=Material(e=0.5, beta0=0.0, mu=math.inf, q=gas.material.q),
-        rule=gas.rule,
-        phi=0.1,
-        radius=gas.radius,
-        mass=gas.mass,
-        drive=1.0 if gas.drive > 0 else 0.0,
-        dim=gas.dim,
-        majorant_factor=gas.majorant_factor,
-        pairing=gas.pairing,
-    )
-
-
-def _advance(carry, consts, static):
-    """One step of the scan carry ``(c, key, time, v2max)`` (``c`` the component tuple,
-    ``v2max = max |v|^2``): the new carry, the step's record (``dt``, ``collisions``,
-    ``time`` and the :func:`_moments`) and the ``(accepted, gamma, gamma12)`` of its
-    candidate pairs."""
-    c, key, time, v2max = carry
-    key, sub = jax.random.split(key)
-    c, dt, accepted, gamma, gamma12 = _step_components(c, v2max, sub, consts, static)
-    moments, v2max = _moments_c(c, static)
-    record = {"dt": dt, "collisions": jnp.sum(accepted), "time": time + dt, **moments}
-    return (c, key, time + dt, v2max), record, (accepted, gamma, gamma12)
-
-
-def _start(x):
-    """The scan carry's state part of a state array: components and ``max |v|^2``."""
-    c = _columns(x)
-    dim = 2 if len(c) == 3 else 3
-    return c, jnp.max(_dot_c(c[:dim], c[:dim]), axis=-1)
-
-
-@partial(jax.jit, static_argnums=0)
-def _jit_step(static, consts, state):
-    c, v2max = _start(state.x)
-    (c, key, time, _), record, _ = _advance((c, state.key, state.time, v2max), consts, static)
-    return GasState(x=jnp.stack(c, axis=-1), key=key, time=time), record
-
-
-#: Histogram ranges: velocity components and angular velocities in thermal units.
-_HIST_RANGE = 5.0
-
-
-def _histograms(c, accepted, gamma, gamma12, gas: HomogeneousGas, bins: int):
+def _histograms(c, accepted, gamma, gamma12, par: GasParams, bins: int):
     """Counts of ``v_i / sqrt(T_tr/m)``, ``w / sqrt(T_rot/I)`` (``c`` the component tuple)
     and of the accepted impact angles ``gamma``, ``gamma12`` (``bins`` bins on ``[-5, 5]``
     and ``[pi/2, pi]``)."""
-    mom = _moments_c(c, gas)[0]
+    mom = moments_c(c, par)[0]
     T_tr, T_rot = mom["T_tr"], mom["T_rot"]
-    vs = jnp.stack(c[: gas.dim]).ravel() / jnp.sqrt(T_tr / gas.mass)
-    ws = jnp.stack(c[gas.dim :]).ravel() / jnp.sqrt(jnp.where(T_rot > 0, T_rot, 1.0) / gas.inertia)
-    r = (-_HIST_RANGE, _HIST_RANGE)
+    vs = jnp.stack(c[: par.dim]).ravel() / jnp.sqrt(T_tr / par.mass)
+    ws = jnp.stack(c[par.dim :]).ravel() / jnp.sqrt(jnp.where(T_rot > 0, T_rot, 1.0) / par.inertia)
+    r = (-HIST_RANGE, HIST_RANGE)
     weights = accepted.astype(float)
     ang = (0.5 * math.pi, math.pi)
     return {
@@ -675,166 +76,33 @@ def _histograms(c, accepted, gamma, gamma12, gas: HomogeneousGas, bins: int):
     }
 
 
-def _chunk(static, consts, x, key, time, *, steps: int, bins: int):
+def _chunk(par: GasParams, x, key, time, *, steps: int, bins: int):
     """``steps`` DSMC steps of one gas: the per-step records and the end-of-chunk histograms
     (impact angles of the chunk's last step).  Inside the chunk the state is a tuple of
     component arrays (structure of arrays)."""
 
     def body(carry, _):
-        carry, record, _ = _advance(carry, consts, static)
+        carry, record, _ = advance(carry, par)
         return carry, record
 
-    c, v2max = _start(x)
+    c, v2max = start(x)
     carry, series = jax.lax.scan(body, (c, key, time, v2max), None, length=steps - 1)
-    (c, key, time, _), last, pair_info = _advance(carry, consts, static)
+    (c, key, time, _), last, pair_info = advance(carry, par)
     series = {k: jnp.concatenate([series[k], last[k][None]]) for k in series}
-    return jnp.stack(c, axis=-1), key, time, series, _histograms(c, *pair_info, static, bins)
+    return jnp.stack(c, axis=-1), key, time, series, _histograms(c, *pair_info, par, bins)
 
 
-@partial(jax.jit, static_argnums=(0, 5, 6))
-def _jit_chunk(static, consts, x, key, time, steps, bins):
+@partial(jax.jit, static_argnums=(4, 5))
+def _jit_chunk(par: GasParams, x, key, time, steps, bins):
     """The chunk of every replica (vmapped over the leading axis of ``x``, ``key``, ``time``).
 
     A single replica is not vmapped: a vmapped ``while_loop`` (the collision batches)
     selects between the old and the new carry -- the whole state -- at every iteration.
     """
-    f = partial(_chunk, static, consts, steps=steps, bins=bins)
+    f = partial(_chunk, par, steps=steps, bins=bins)
     if x.shape[0] == 1:
         return jax.tree_util.tree_map(lambda a: a[None], f(x[0], key[0], time[0]))
     return jax.vmap(f)(x, key, time)
-
-
-_SERIES = ("time", "dt", "collisions", "T_tr", "T_rot", "v4", "w4", "vw")
-_HISTS = ("hist_v", "hist_w", "hist_gamma", "hist_gamma12")
-
-
-@dataclass(frozen=True)
-class DSMCResult:
-    """Output of :func:`run_homogeneous`: per-step time series, histograms and the final state.
-
-    Series (shape ``(steps, replicas)``): ``time`` (s, end of step), ``dt`` (s),
-    ``collisions`` (accepted pairs), ``T_tr``, ``T_rot`` (J), ``v4`` = ``<|v|^4>``,
-    ``w4`` = ``<|w|^4>``, ``vw`` = ``<|v|^2 |w|^2>``.
-
-    Histograms (counts summed over chunks and replicas): ``hist_v`` (velocity components in
-    units of ``sqrt(T_tr/m)``) and ``hist_w`` (angular velocities in units of
-    ``sqrt(T_rot/I)``) on ``edges_v``; ``hist_gamma`` and ``hist_gamma12`` (impact angle, rad,
-    between ``n`` and the contact / the translational relative velocity, of the accepted
-    collisions of each chunk's last step) on ``edges_gamma``.
-
-    ``state``: the final :class:`GasState` (replica axis first).  ``interrupted``: True if
-    stopped by Ctrl-C (the series then hold the completed chunks).
-    """
-
-    gas: HomogeneousGas
-    n: int
-    series: dict
-    hists: dict
-    state: GasState
-    interrupted: bool = False
-
-    def __getattr__(self, name):
-        if name in _SERIES:
-            return self.series[name]
-        if name in _HISTS:
-            return self.hists[name]
-        raise AttributeError(name)
-
-    @property
-    def steps(self) -> int:
-        """Number of completed steps."""
-        return self.series["dt"].shape[0]
-
-    @property
-    def edges_v(self):
-        bins = self.hists["hist_v"].shape[-1]
-        return np.linspace(-_HIST_RANGE, _HIST_RANGE, bins + 1)
-
-    @property
-    def edges_gamma(self):
-        bins = self.hists["hist_gamma"].shape[-1]
-        return np.linspace(0.5 * math.pi, math.pi, bins + 1)
-
-    def acceptance(self) -> float:
-        """Fraction of candidate pairs accepted."""
-        return float(
-            self.series["collisions"].sum()
-            / (self.steps * self.series["dt"].shape[1] * (self.n // 2))
-        )
-
-    def _batches(self, discard: float, batches: int):
-        """Time-weighted batch means ``{name: (replicas * batches,)}`` over the retained
-        steps (the first fraction ``discard`` of the steps dropped as transient)."""
-        check_range("discard", discard, 0.0, 1.0, hi_open=True)
-        if isinstance(batches, bool) or int(batches) < 2:
-            raise ParameterError("batches", batches, "an integer >= 2")
-        start = int(discard * self.steps)
-        keep = (self.steps - start) // batches * batches
-        if keep < batches:
-            raise ParameterError("discard", discard, f"a value leaving >= {batches} steps")
-        sl = slice(start, start + keep)
-
-        def b(a):
-            return a[sl].reshape(batches, keep // batches, -1)
-
-        dt = b(self.series["dt"])
-        tsum = dt.sum(axis=1)
-        means = {
-            k: (b(self.series[k]) * dt).sum(axis=1) / tsum
-            for k in ("T_tr", "T_rot", "v4", "w4", "vw")
-        }
-        means["rate"] = 2.0 * b(self.series["collisions"]).sum(axis=1) / (self.n * tsum)
-        return {k: v.ravel() for k, v in means.items()}
-
-    def steady(self, *, discard: float = 0.5, batches: int = 20) -> dict:
-        """Steady-state averages with standard errors (batch means; replicas pooled).
-
-        Returns ``{name: (mean, stderr)}`` for ``T_tr``, ``T_rot`` (J), ``ratio`` =
-        ``T_tr/T_rot``, ``collision_rate`` (collisions per particle per second), ``nu_enskog``
-        (the Maxwellian Enskog frequency at the measured ``T_tr``), ``a2`` and ``a2_rot``
-        (Sonine coefficients of the velocity and angular-velocity distributions:
-        ``a2 = d/(d+2) <v^4>/<v^2>^2 - 1``, ``a2_rot = r/(r+2) <w^4>/<w^2>^2 - 1``) and
-        ``corr_vw = <v^2 w^2>/(<v^2><w^2>) - 1`` (translation-rotation correlation; the mean
-        field assumes 0).
-        The time-weighted means discard the first fraction ``discard`` of the steps.
-        """
-        m = self._batches(discard, batches)
-        d, r = self.gas.dim, (1 if self.gas.dim == 2 else 3)
-        v2 = m["T_tr"] * d / self.gas.mass
-        w2 = m["T_rot"] * r / self.gas.inertia
-        values = {
-            "T_tr": m["T_tr"],
-            "T_rot": m["T_rot"],
-            "ratio": m["T_tr"] / m["T_rot"],
-            "collision_rate": m["rate"],
-            "nu_enskog": self.gas.collision_frequency(m["T_tr"]),
-            "a2": d / (d + 2.0) * m["v4"] / v2**2 - 1.0,
-            "a2_rot": r / (r + 2.0) * m["w4"] / w2**2 - 1.0,
-            "corr_vw": m["vw"] / (v2 * w2) - 1.0,
-        }
-        return {
-            k: (float(np.mean(v)), float(np.std(v, ddof=1) / math.sqrt(v.size)))
-            for k, v in values.items()
-        }
-
-    def summary(self, *, discard: float = 0.5, batches: int = 20) -> dict:
-        """JSON-ready summary: ``ratio``, ``ratio_err``, ``T_tr``, ``T_rot``, ``collisions``,
-        ``collision_rate`` (per particle, 1/s), ``a2`` (steady averages for a driven gas; for
-        free cooling the final temperatures and the ratio of the last batch)."""
-        s = self.steady(discard=discard, batches=batches)
-        out = {
-            "ratio": s["ratio"][0],
-            "ratio_err": s["ratio"][1],
-            "T_tr": s["T_tr"][0],
-            "T_rot": s["T_rot"][0],
-            "collisions": int(self.series["collisions"].sum()),
-            "collision_rate": s["collision_rate"][0],
-            "a2": s["a2"][0],
-        }
-        if self.gas.drive == 0:
-            out["T_tr"] = float(self.series["T_tr"][-1].mean())
-            out["T_rot"] = float(self.series["T_rot"][-1].mean())
-        return out
 
 
 def run_homogeneous(
@@ -842,14 +110,14 @@ def run_homogeneous(
     n: int,
     steps: int,
     *,
-    key=0,
-    T_tr=None,
-    T_rot=None,
+    key: jax.Array | int = 0,
+    T_tr: float | None = None,
+    T_rot: float | None = None,
     replicas: int = 1,
     chunk: int = 1000,
     bins: int = 60,
-    checkpoint=None,
-    progress=None,
+    checkpoint: str | None = None,
+    progress: bool | None = None,
 ) -> DSMCResult:
     """Run the homogeneous DSMC for ``steps`` steps of ``n`` particles.
 
@@ -881,7 +149,7 @@ def run_homogeneous(
     Returns a :class:`DSMCResult`.  Ctrl-C stops after the last completed chunk and returns
     what was computed (``interrupted=True``), with the checkpoint saved.
     """
-    n = _check_n(n)
+    n = check_n(n)
     for name, value in (("steps", steps), ("replicas", replicas), ("chunk", chunk), ("bins", bins)):
         if isinstance(value, bool) or not float(value).is_integer() or value < 1:
             raise ParameterError(name, value, "an integer >= 1")
@@ -889,23 +157,21 @@ def run_homogeneous(
     chunk = min(chunk, steps)
     if steps % chunk:
         raise ParameterError("steps", steps, f"a multiple of chunk={chunk}")
-    key = _as_key(key)
+    key = as_key(key)
     keys = jax.random.split(key, replicas)
     states = [init(gas, n, k, T_tr=T_tr, T_rot=T_rot) for k in keys]
     check_start(gas, [s.x for s in states], T_tr=T_tr, T_rot=T_rot)
-    state0 = {
-        "x": jnp.stack([s.x for s in states]),
-        "key": jnp.stack([s.key for s in states]),
-        "time": jnp.zeros(replicas),
-    }
-    static, consts = _static(gas), _consts(gas)
+    state0 = GasState(
+        x=jnp.stack([s.x for s in states]),
+        key=jnp.stack([s.key for s in states]),
+        time=jnp.zeros(replicas),
+    )
+    par = gas.kernel_params()
 
     def step_chunk(state, i):
-        x, k, t, series, hists = _jit_chunk(
-            static, consts, state["x"], state["key"], state["time"], chunk, bins
-        )
-        out = {**{s: series[s].T for s in _SERIES}, **{h: hists[h].sum(axis=0) for h in _HISTS}}
-        return {"x": x, "key": k, "time": t}, out
+        x, k, t, series, hists = _jit_chunk(par, state.x, state.key, state.time, chunk, bins)
+        out = {**{s: series[s].T for s in SERIES}, **{h: hists[h].sum(axis=0) for h in HISTS}}
+        return GasState(x=x, key=k, time=t), out
 
     meta = {
         "gas": repr(gas),
@@ -934,116 +200,11 @@ def run_homogeneous(
         },
     )
     if res.completed == 0:
-        series = {s: np.zeros((0, replicas)) for s in _SERIES}
-        hists = {h: np.zeros(bins) for h in _HISTS}
+        series = {s: np.zeros((0, replicas)) for s in SERIES}
+        hists = {h: np.zeros(bins) for h in HISTS}
     else:
-        series = {s: res.outputs[s].reshape(-1, replicas) for s in _SERIES}
-        hists = {h: res.outputs[h].sum(axis=0) for h in _HISTS}
-    state = GasState(x=res.state["x"], key=res.state["key"], time=res.state["time"])
+        series = {s: res.outputs[s].reshape(-1, replicas) for s in SERIES}
+        hists = {h: res.outputs[h].sum(axis=0) for h in HISTS}
     return DSMCResult(
-        gas=gas, n=n, series=series, hists=hists, state=state, interrupted=res.interrupted
+        gas=gas, n=n, series=series, hists=hists, state=res.state, interrupted=res.interrupted
     )
-
-
-def balance_ratio(gas: HomogeneousGas, v, w, *, seed=0, pairs: int = 200_000, groups: int = 20):
-    """``T_tr/T_rot`` at which a velocity sample's collisions stop feeding the rotations.
-
-    The steady state of a driven gas has ``dT_rot/dt = 0``: the collision-weighted mean
-    rotational energy change ``<Delta E_rot>_c`` vanishes (Eq. (1), second line).  The mean
-    field evaluates it for independent Maxwellian ``v`` and ``w``, which gives
-    ``T_tr/T_rot = C/B'``; here it is evaluated exactly (Monte Carlo) on the given sample
-    ``v`` (``(N, d)``, m/s) and ``w`` (rad/s): pairs drawn uniformly, normals from the
-    collision kernel, each pair weighted by ``|g|``, the angular velocities scaled by
-    ``lam`` until ``<Delta E_rot>_c = 0``.  The result is ``T_tr / (lam^2 T_rot)``.
-
-    Applied to a DSMC state it must reproduce the DSMC ratio; applied to the same state
-    with ``w`` shuffled across particles (translation-rotation correlations removed) or to a
-    Gaussian sample, it separates the effects of the non-Gaussian shape (``a2``) and of the
-    correlations from the mean-field approximation.  Returns ``(ratio, stderr)``, the
-    standard error by the jackknife over ``groups`` groups of pairs (it covers the Monte
-    Carlo error of the pairs, not the sampling error of the state).  numpy; ``seed`` seeds it.
-    """
-    v, w, (i, j, nrm, gabs), kw = _pair_sample(gas, v, w, seed, pairs)
-    n, d = v.shape[0], gas.dim
-    T_tr = gas.mass * np.mean(np.sum(v * v, axis=-1)) / d
-    r = 1 if d == 2 else 3
-    T_rot = gas.inertia * np.mean(np.sum(np.reshape(w * w, (n, -1)), axis=-1)) / r
-
-    def collide_all(lam):
-        """Per-pair ``|g| Delta(w1^2 + w2^2)`` with the angular velocities scaled by ``lam``."""
-        w1, w2 = lam * w[i], lam * w[j]
-        _, _, w1n, w2n = collide(v[i], v[j], w1, w2, nrm, rule=gas.rule, **kw)
-        return gabs * np.reshape(w1n**2 + w2n**2 - w1**2 - w2**2, (pairs, -1)).sum(axis=-1)
-
-    group = np.arange(pairs) % groups
-
-    def f(loglam):
-        return float(np.sum(collide_all(math.exp(loglam))))
-
-    if f(-8.0) <= 0 or f(8.0) >= 0:
-        raise ParameterError("w", "sample", "a state whose rotation balance has a root")
-    from scipy.optimize import brentq  # here: scipy.optimize takes ~0.5 s to import
-
-    root = brentq(f, -8.0, 8.0, xtol=1e-12)
-    # jackknife: per-group productions on a fine grid around the root (0.5 % spacing in lam,
-    # linear interpolation error < 1e-5), each leave-one-out root interpolated on it
-    grid = root + np.linspace(-0.2, 0.2, 81)
-    per_group = np.array([np.bincount(group, collide_all(math.exp(x)), groups) for x in grid])
-    loo = []
-    for k in range(groups):
-        prod = per_group.sum(axis=1) - per_group[:, k]
-        i = np.flatnonzero(np.diff(np.sign(prod)) < 0)
-        if i.size == 0:
-            raise ParameterError("pairs", pairs, "more pairs (the jackknife lost the root)")
-        i = i[0]
-        loo.append(grid[i] + (grid[i + 1] - grid[i]) * prod[i] / (prod[i] - prod[i + 1]))
-    loo = T_tr / (np.exp(2.0 * np.array(loo)) * T_rot)
-    err = math.sqrt((groups - 1) / groups * np.sum((loo - loo.mean()) ** 2))
-    return T_tr / (math.exp(2.0 * root) * T_rot), err
-
-
-def _pair_sample(gas: HomogeneousGas, v, w, seed, pairs: int):
-    """``v``, ``w`` as float arrays, ``pairs`` uniform pairs ``i != j`` of the sample with
-    normals from the collision kernel ``(i, j, n, |g|)``, and the collision keywords."""
-    v = np.asarray(v, float)
-    w = np.asarray(w, float)
-    n = _check_n(v.shape[0])
-    rng = np.random.default_rng(seed)
-    i = rng.integers(0, n, pairs)
-    j = (i + rng.integers(1, n, pairs)) % n  # uniform partner j != i
-    nrm, gabs = _sample_normals(v[i] - v[j], rng.random((pairs, gas.dim - 1)), gas.dim, xp=np)
-    m = gas.material
-    kw = {"e": m.e, "beta0": m.beta0, "mu": m.mu, "q": m.q, "radius": gas.radius}
-    return v, w, (i, j, nrm, gabs), kw
-
-
-def collision_rates(gas: HomogeneousGas, v, w, *, seed=0, pairs: int = 200_000) -> dict:
-    """Collisional ``dT_tr/dt`` and ``dT_rot/dt`` (J/s) of a velocity sample, exactly.
-
-    The Enskog-Boltzmann collision integral of the homogeneous gas evaluated on the sample
-    ``v`` (``(N, d)``, m/s), ``w`` (rad/s) by Monte Carlo: pairs drawn uniformly, normals
-    from the kernel, ``dT/dt = (2/f) (kappa/2) <|g| Delta E_pair>`` (``f`` = ``d`` or the
-    rotational degrees of freedom).  No Maxwellian and no decorrelation is assumed: on
-    independent Gaussian ``v``, ``w`` it is the mean field's collision term of Eq. (1)
-    (``G (-A T_tr^{3/2} + B T_tr^{1/2} T_rot)`` and ``k G (B' T_tr^{3/2} - C T_tr^{1/2}
-    T_rot)``); on a DSMC state, the difference from it is the effect of the actual shape and
-    correlations of the distribution.  Returns ``{"T_tr": (rate, stderr), "T_rot": (rate,
-    stderr)}``, the standard errors over the pairs (not the sampling error of the state).
-    numpy; ``seed`` seeds the pairs.
-    """
-    v, w, (i, j, nrm, gabs), kw = _pair_sample(gas, v, w, seed, pairs)
-    v1, v2, w1, w2 = collide(v[i], v[j], w[i], w[j], nrm, rule=gas.rule, **kw)
-
-    def energy(a):
-        return np.reshape(a * a, (pairs, -1)).sum(axis=-1)
-
-    r = 1 if gas.dim == 2 else 3
-    out = {}
-    for name, dof, scale, new, old in (
-        ("T_tr", gas.dim, gas.mass, (v1, v2), (v[i], v[j])),
-        ("T_rot", r, gas.inertia, (w1, w2), (w[i], w[j])),
-    ):
-        change = 0.5 * scale * (energy(new[0]) + energy(new[1]) - energy(old[0]) - energy(old[1]))
-        per_pair = gas.kappa / dof * gabs * change
-        out[name] = (float(per_pair.mean()), float(per_pair.std(ddof=1) / math.sqrt(pairs)))
-    return out

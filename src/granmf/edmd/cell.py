@@ -35,7 +35,8 @@ from typing import NamedTuple
 import numpy as np
 
 from ..collision import RULES
-from ..dsmc.cell import CROSSING_NORMS, WALL_RULES, VibratedCellResult, analyse_tallies
+from ..dsmc.cell import WALL_RULES
+from ..dsmc.cell_result import CROSSING_NORMS, VibratedCellResult, analyse
 from ..params import ParameterError, check_range
 from .results import CellFrames, EDMDCellResult, batch_ratios
 
@@ -394,9 +395,9 @@ def run_cell(
         "weight": 1.0, "mass": mass, "inertia": inertia, "radius": a, "height": cell.height,
         "width": cell.width, "dt": 1.0 / fps, "v_range": fp[17], "w_range": fp[18],
     }  # fmt: skip
-    base = analyse_tallies(out, n_transient, done, par, meta, e_start, res.interrupted)
+    base = analyse(out, n_transient, done, par, meta, e_start, res.interrupted)
     nb = base.params["n_batches"]
-    per = max(1, done // n_batches)  # as analyse_tallies
+    per = max(1, done // n_batches)  # as analyse
     use = slice(n_transient, n_transient + nb * per)
 
     def batched(x):

@@ -1,0 +1,253 @@
+"""Parameters and state of the homogeneous DSMC: :class:`HomogeneousGas`, :class:`GasState`,
+:func:`init`, and the Enskog collision frequency of a Maxwellian gas.
+
+Units SI: velocities m/s, angular velocities rad/s, temperatures J per degree of freedom
+(``docs/conventions.md``), time s.  The collision frequency per unit relative speed is
+``kappa = n sigma^(d-1) g2(phi) k_d`` (``k_d`` = 2 in 2D, pi in 3D);
+:func:`enskog_collision_frequency` is ``kappa <|g|>`` of a Maxwellian, the inverse Enskog time
+of the paper's Eq. (3) in 2D.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import equinox as eqx
+import numpy as np
+
+from .._jax import jax, jnp
+from ..collision import RULES
+from ..experiment import PAPER_MASS, PAPER_PHI, PAPER_RADIUS
+from ..models import MEAN_REL_SPEED, enskog_collision_frequency, enskog_kappa
+from ..params import Material, ParameterError, check_dim, check_packing, check_range
+
+__all__ = [
+    "GasParams",
+    "GasState",
+    "HomogeneousGas",
+    "as_key",
+    "check_n",
+    "enskog_collision_frequency",
+    "init",
+]
+
+
+@dataclass(frozen=True)
+class HomogeneousGas:
+    """Physical parameters of a homogeneous DSMC run (immutable).
+
+    Parameters
+    ----------
+    material:
+        :class:`granmf.Material` (``e``, ``beta0``, ``mu``, ``q``).
+    rule:
+        Tangential restitution rule of :func:`granmf.collide`: ``"constant"``,
+        ``"walton-translational"`` or ``"walton"``.
+    phi:
+        Packing (area/volume) fraction, entering ``g2`` and the number density.
+    radius, mass:
+        Particle radius ``a`` (m) and mass ``m`` (kg); default the paper's brass disks
+        (``sigma = 6 mm``, ``m = 4.6e-4 kg``).
+    drive:
+        ``H`` of Eq. (1) (J/s, ``>= 0``): ``d T_tr/dt`` supplied by the white-noise
+        thermostat; ``0`` is free cooling.
+    dim:
+        2 (disks) or 3 (spheres).
+    majorant_factor:
+        ``g_max`` multiplier ``>= 1``; values above 1 shorten the step (and lower the
+        acceptance) to check the time-splitting error of the thermostat.
+    pairing:
+        ``"affine"`` (default, a random affine permutation per step) or ``"random"`` (a full
+        random permutation per step).
+    """
+
+    material: Material
+    rule: str = "walton"
+    phi: float = PAPER_PHI
+    radius: float = PAPER_RADIUS
+    mass: float = PAPER_MASS
+    drive: float = 0.0
+    dim: int = 2
+    majorant_factor: float = 1.0
+    pairing: str = "affine"
+
+    def __post_init__(self):
+        if not isinstance(self.material, Material):
+            raise ParameterError("material", self.material, "a granmf.Material")
+        if self.rule not in RULES:
+            raise ParameterError("rule", self.rule, "{" + ", ".join(RULES) + "}")
+        check_dim(self.dim)
+        check_packing(self.phi, self.dim)
+        if self.phi == 0:  # no collisions: the DSMC time step is undefined
+            raise ParameterError("phi", self.phi, "(0, close packing) for a colliding gas")
+        check_range("radius", self.radius, 0.0, math.inf, lo_open=True)
+        check_range("mass", self.mass, 0.0, math.inf, lo_open=True)
+        check_range("drive", self.drive, 0.0, math.inf)
+        check_range("majorant_factor", self.majorant_factor, 1.0, math.inf)
+        if self.pairing not in ("affine", "random"):
+            raise ParameterError("pairing", self.pairing, "{affine, random}")
+
+    @property
+    def inertia(self) -> float:
+        """Moment of inertia ``I = q m a^2`` (kg m^2)."""
+        return self.material.q * self.mass * self.radius**2
+
+    @property
+    def kappa(self) -> float:
+        """Collision frequency per unit relative speed, ``n sigma^(d-1) g2 k_d`` (1/m)."""
+        return enskog_kappa(self.phi, self.radius, self.dim)
+
+    def collision_frequency(self, T_tr):
+        """Maxwellian Enskog collision frequency per particle at ``T_tr`` (1/s)."""
+        return enskog_collision_frequency(
+            T_tr, phi=self.phi, radius=self.radius, mass=self.mass, dim=self.dim
+        )
+
+    def kernel_params(self) -> GasParams:
+        """The kernel's parameters: the numbers as float64 arrays, the shapes, rule and
+        constants of the compiled step as static fields."""
+        m = self.material
+        return GasParams(
+            rule=self.rule,
+            dim=self.dim,
+            pairing=self.pairing,
+            driven=self.drive > 0,
+            majorant_factor=self.majorant_factor,
+            radius=self.radius,
+            mass=self.mass,
+            inertia=self.inertia,
+            e=jnp.asarray(m.e, float),
+            beta0=jnp.asarray(m.beta0, float),
+            mu=jnp.asarray(m.mu, float),
+            q=jnp.asarray(m.q, float),
+            kappa=jnp.asarray(self.kappa, float),
+            drive=jnp.asarray(self.drive, float),
+        )
+
+    def meanfield_params(self):
+        """The same gas as :class:`granmf.meanfield.MeanFieldParams` (for Eq. (1))."""
+        from ..meanfield import MeanFieldParams
+
+        return MeanFieldParams(self.material, self.phi, self.radius, self.mass, self.dim)
+
+    def steady_temperature_guess(self) -> float:
+        """Rough steady ``T_tr`` (J) of a driven gas, used as the default initial condition.
+
+        Energy balance ``H = (1 - r_e^2) nu(T) T / d`` of smooth particles with the effective
+        restitution ``r_e^2 = e^2 - q (1 - beta0^2) / (1 + 2q - beta0)`` of McNamara & Luding
+        (the paper's Eq. (14)).  Only a starting point: the run relaxes to the true state.
+        """
+        m = self.material
+        re2 = m.e**2 - m.q * (1.0 - m.beta0**2) / (1.0 + 2.0 * m.q - m.beta0)
+        loss = max(1.0 - re2, 1e-3)
+        nu1 = self.kappa * MEAN_REL_SPEED[self.dim] / math.sqrt(self.mass)
+        return (self.drive * self.dim / (loss * nu1)) ** (2.0 / 3.0)
+
+
+class GasParams(eqx.Module):
+    """Parameters of the compiled DSMC step (a pytree; build it with
+    :meth:`HomogeneousGas.kernel_params`).
+
+    Static (part of the compiled program): ``rule``, ``dim``, ``pairing``, ``driven``
+    (``drive > 0``), ``majorant_factor``, ``radius`` (m), ``mass`` (kg), ``inertia``
+    (kg m^2).  Arrays (traced, float64): ``e``, ``beta0``, ``mu``, ``q``, ``kappa`` (1/m),
+    ``drive`` (``H``, J/s).
+    """
+
+    rule: str = eqx.field(static=True)
+    dim: int = eqx.field(static=True)
+    pairing: str = eqx.field(static=True)
+    driven: bool = eqx.field(static=True)
+    majorant_factor: float = eqx.field(static=True)
+    radius: float = eqx.field(static=True)
+    mass: float = eqx.field(static=True)
+    inertia: float = eqx.field(static=True)
+    e: jax.Array
+    beta0: jax.Array
+    mu: jax.Array
+    q: jax.Array
+    kappa: jax.Array
+    drive: jax.Array
+
+
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class GasState:
+    """State of the simulated gas (a JAX pytree).
+
+    ``x``: ``(N, d + r)`` array, each row a particle's velocity (m/s, ``d`` components)
+    followed by its angular velocity (rad/s, ``r`` = 1 in 2D, 3 in 3D), in a fixed storage
+    order (the pairing permutes indices, not the state).  ``key``: the ``jax.random`` key.
+    ``time``: physical time (s).
+    """
+
+    x: jax.Array
+    key: jax.Array
+    time: jax.Array = field(default_factory=lambda: jnp.zeros(()))
+
+    @property
+    def v(self) -> jax.Array:
+        """Translational velocities (m/s), shape ``(..., N, d)``."""
+        return _split(self.x, 2 if self.x.shape[-1] == 3 else 3)[0]
+
+    @property
+    def w(self) -> jax.Array:
+        """Angular velocities (rad/s): ``(..., N)`` in 2D, ``(..., N, 3)`` in 3D."""
+        return _split(self.x, 2 if self.x.shape[-1] == 3 else 3)[1]
+
+
+def _split(x, dim):
+    v = x[..., :dim]
+    w = x[..., dim] if dim == 2 else x[..., dim:]
+    return v, w
+
+
+def init(
+    gas: HomogeneousGas,
+    n: int,
+    key: jax.Array | int,
+    *,
+    T_tr: float | None = None,
+    T_rot: float | None = None,
+) -> GasState:
+    """A Maxwellian initial state of ``n`` particles at exactly ``T_tr`` and ``T_rot`` (J).
+
+    Velocities and angular velocities are Gaussian, the total momentum is removed and both
+    temperatures are rescaled to the requested values.  Defaults: for a driven gas
+    ``T_tr = gas.steady_temperature_guess()``; for free cooling ``T_tr = 1e-5`` J (the order
+    of ``m (A omega)^2`` in the paper's cell); ``T_rot = T_tr``.  ``key`` is a ``jax.random``
+    key (or an int seed).
+    """
+    n = check_n(n)
+    if T_tr is None:
+        T_tr = gas.steady_temperature_guess() if gas.drive > 0 else 1.0e-5
+    if T_rot is None:
+        T_rot = T_tr
+    check_range("T_tr", T_tr, 0.0, math.inf, lo_open=True)
+    check_range("T_rot", T_rot, 0.0, math.inf)
+    key = as_key(key)
+    key, kv, kw = jax.random.split(key, 3)
+    d, r = gas.dim, (1 if gas.dim == 2 else 3)
+    v = jax.random.normal(kv, (n, d))
+    v = v - jnp.mean(v, axis=0)
+    w = jax.random.normal(kw, (n, r))
+    v = v * jnp.sqrt(T_tr * d / (gas.mass * jnp.mean(jnp.sum(v * v, axis=-1))))
+    w_scale = jnp.sqrt(T_rot * r / (gas.inertia * jnp.mean(jnp.sum(w * w, axis=-1))))
+    w = w * jnp.where(T_rot > 0, w_scale, 0.0)
+    return GasState(x=jnp.concatenate([v, w], axis=-1), key=key, time=jnp.zeros(()))
+
+
+def check_n(n) -> int:
+    if isinstance(n, bool) or not float(n).is_integer():
+        raise ParameterError("n", n, "an integer >= 2")
+    n = int(n)
+    if n < 2:
+        raise ParameterError("n", n, "[2, inf) particles")
+    return n
+
+
+def as_key(key):
+    if isinstance(key, (int, np.integer)):
+        return jax.random.key(int(key))
+    return key
