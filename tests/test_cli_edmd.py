@@ -87,3 +87,40 @@ def test_table1_method_dsmc_still_runs(capsys):
     (row,) = data["runs"]
     assert row["Ty_over_Tx"]["sim"] > 1 and row["Ttr_over_Trot"]["err"] > 0
     assert main(["table1", "--method", "edmd", "--n-sim", "100", "--run", "3"]) == 2
+
+
+BOX = ["edmd", "--geometry", "box", "--n", "100", "--duration", "5", "--samples", "20"]
+
+
+def test_edmd_box_json_matches_library_and_resumes(tmp_path, capsys):
+    from granmf import PAPER_MATERIAL
+    from granmf.edmd.box import run_box
+
+    out = tmp_path / "box.npz"
+    assert main([*BOX, "--out", str(out), "--format", "json"]) == 0
+    first = json.loads(capsys.readouterr().out)
+    lib = run_box(100, 0.166, PAPER_MATERIAL, T_tr0=1e-5, T_rot0=1e-5, duration=5.0,
+                  n_samples=20, seed=0, drive=1e-4).summary()  # fmt: skip
+    assert first["collisions"] == lib["collisions"] and first["ratio"] == lib["ratio"]
+    assert first["energy_error"] < 1e-10 and first["settings"]["geometry"] == "box"
+    assert set(first["models"]) == {"A", "D", "E"}
+    assert out.exists() and not (tmp_path / "box.npz.ckpt.npz").exists()
+    assert main([*BOX, "--out", str(out), "--format", "json"]) == 0
+    assert json.loads(capsys.readouterr().out) == first  # reprinted from the file
+
+
+def test_edmd_box_free_cooling_text(capsys):
+    assert main([*BOX, "--drive", "0"]) == 0
+    text = capsys.readouterr().out
+    assert "EDMD of a periodic box: N = 100" in text and "steady" not in text
+
+
+@pytest.mark.parametrize(
+    ("extra", "name"),
+    [(["--n", "1"], "--n"), (["--samples", "2"], "--samples"), (["--phi", "0.95"], "phi"),
+     (["--e", "1.5"], "e=")],
+)  # fmt: skip
+def test_edmd_box_bad_input(extra, name, capsys):
+    assert main([*BOX, *extra]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and name in err[0] and "Traceback" not in err[0]

@@ -19,8 +19,8 @@ DATA = Path(__file__).resolve().parent / "data"
 RTOL = 1e-12
 
 #: settings of ``granmf table1`` (also used for the direct cell run, so the jit cache is shared)
-TABLE1_ARGS = ["table1", "--quick", "--run", "3", "--n-sim", "400", "--duration", "1",
-               "--transient", "0.5", "--format", "json"]  # fmt: skip
+TABLE1_ARGS = ["table1", "--method", "dsmc", "--quick", "--run", "3", "--n-sim", "400",
+               "--duration", "1", "--transient", "0.5", "--format", "json"]  # fmt: skip
 #: the same gas, size and seed as the driven run of ``_homogeneous`` (one compilation for both)
 DSMC_ARGS = ["dsmc", "--n", "400", "--steps", "200", "--chunk", "100", "--format", "json"]
 

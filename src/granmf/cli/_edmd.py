@@ -1,4 +1,5 @@
-"""``granmf edmd``: one exact event-driven MD run of the paper's vibrated cell.
+"""``granmf edmd``: one exact event-driven MD run of the paper's vibrated cell (or, with
+``--geometry box``, of a periodic box: :mod:`granmf.cli._edmd_box`).
 
 A Table 1 case (``--run K``) or any ``--n``, ``--amplitude``, ``--frequency``; prints the
 cold-zone ratios (``T_y/T_x``, ``T_tr/T_rot``, jackknife errors; the exact time-weighted
@@ -29,8 +30,16 @@ TABLE1_SETTINGS = {
 
 
 def add_parser(p):
+    from ._edmd_box import add_arguments as add_box_arguments
+
+    p.add_argument("--geometry", choices=("cell", "box"), default="cell",
+                   help="the paper's vibrated cell, or a periodic box")  # fmt: skip
     p.add_argument("--run", type=int, metavar="K", help="Table 1 case K (1-10); default 3")
-    p.add_argument("--n", type=int, help="number of disks (with --amplitude, --frequency)")
+    p.add_argument(
+        "--n",
+        type=int,
+        help="number of disks (cell: with --amplitude, --frequency; box: default 1000)",
+    )
     p.add_argument("--amplitude", type=float, metavar="A", help="wall amplitude A (m)")
     p.add_argument("--frequency", type=float, metavar="NU", help="wall frequency (Hz)")
     p.add_argument("--duration", type=float, default=100.0, help="measured time (s)")
@@ -50,6 +59,7 @@ def add_parser(p):
     p.add_argument("--out", metavar="FILE.npz", help="checkpoint and result; resume")
     p.add_argument("--frames", metavar="FILE.csv", help="write the camera frames (CSV)")
     p.add_argument("--format", choices=("text", "json"), default="text")
+    add_box_arguments(p)
 
 
 _WALL_OPTIONS = ("wall", "side_wall", "wall_restitution", "side_restitution", "wall_beta0",
@@ -154,6 +164,10 @@ def run(args) -> int:
     from ._output import emit
 
     _check(args)
+    if args.geometry == "box":
+        from ._edmd_box import run as run_box_command
+
+        return run_box_command(args)
     k, cell, amplitude, frequency = _case(args)
     kw = {name: getattr(args, name) for name in _WALL_OPTIONS if getattr(args, name) is not None}
     kw.update(duration=args.duration, transient=args.transient, fps=args.fps, rule=args.rule,
