@@ -51,7 +51,7 @@ def _rot_rate(v, w, pairs, cell, lam):
     i, j = pairs[:, 0], pairs[:, 1]
     gn = np.sum((v[i] - v[j]) * nrm, -1)
     wt = np.where(gn < 0, -gn, 0.0)
-    mat = {"e": cell.restitution, "beta0": cell.beta0, "mu": cell.mu, "q": cell.q}
+    mat = {"e": cell.e, "beta0": cell.beta0, "mu": cell.mu, "q": cell.q}
     _, _, w1, w2 = granmf.collide(v[i], v[j], lam * w[i], lam * w[j], nrm, radius=cell.radius,
                                   rule="walton", **mat)  # fmt: skip
     return np.mean(wt * (w1**2 + w2**2 - (lam * w[i]) ** 2 - (lam * w[j]) ** 2))

@@ -125,7 +125,7 @@ def baseline(cell, amp, freq, state, t_end, t_contact, u_floor):
             r = pos[i] - pos[j]
             e0 = 0.5 * cell.mass * (vel[i] @ vel[i] + vel[j] @ vel[j])
             e0 += 0.5 * cell.inertia * (w[i] ** 2 + w[j] ** 2)
-            e = 1.0 if tc else cell.restitution
+            e = 1.0 if tc else cell.e
             vel[i], vel[j], w[i], w[j] = collide(vel[i], vel[j], w[i], w[j], r / np.hypot(*r),
                                                  e=e, **mat)  # fmt: skip
             e1 = 0.5 * cell.mass * (vel[i] @ vel[i] + vel[j] @ vel[j])

@@ -41,7 +41,7 @@ RATIOS = ("Ty_over_Tx", "Ttr_over_Trot")
 
 def _run(params, seed, duration):
     r, b0, mu, al = params
-    cell = granmf.paper_cell(24, restitution=r, beta0=b0, mu=mu, wall_restitution=al)
+    cell = granmf.paper_cell(24, e=r, beta0=b0, mu=mu, wall_restitution=al)
     res = run_cell(cell, AMP, FREQ, duration=duration, transient=5.0, seed=seed, fps=900,
                    record_frames=True)  # fmt: skip
     return cell, res
@@ -54,7 +54,7 @@ def _item(cell, res, *, fps, noise, quantise=True, seed=0, n_boot=1000):
     truth = tracking.true_cold_zone(res, cam)  # exact velocities at the 900 fps frames
     d = est.to_dict()
     return {
-        "truth": dict(zip(NAMES, (cell.restitution, cell.beta0, cell.mu, cell.wall_restitution),
+        "truth": dict(zip(NAMES, (cell.e, cell.beta0, cell.mu, cell.wall_restitution),
                           strict=True)) | {k: float(truth[k]) for k in RATIOS},
         "est": {k: d[k] for k in NAMES} | {k: d["cold_zone"][k] for k in RATIOS},
         "n_collisions": d["n_collisions"], "n_wall_hits": d["n_wall_hits"],

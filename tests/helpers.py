@@ -182,7 +182,7 @@ def exact_disk_gas(
                 w[i],
                 w[j],
                 nrm,
-                e=cell.restitution,
+                e=cell.e,
                 beta0=cell.beta0,
                 mu=cell.mu,
                 q=cell.q,

@@ -62,7 +62,7 @@ def _energy(cell, s):
 def test_elastic_static_walls_conserve_energy(beta0, rule, wall):
     """e = 1, beta = -1 (smooth) or +1 (perfectly rough, rough walls too), A = 0: the kinetic
     energy is conserved to 1e-10 relative over 1e6 events, and no disk ever overlaps."""
-    cell = paper_cell(24, restitution=1.0, beta0=beta0, mu=0.0, wall_restitution=1.0)
+    cell = paper_cell(24, e=1.0, beta0=beta0, mu=0.0, wall_restitution=1.0)
     p = cell_params(cell, 0.0, 0.0, fps=1.0, rule=rule, wall=wall, wall_beta0=beta0,
                     wall_mu=math.inf, sample=False, check=True)  # fmt: skip
     s = init(cell, 0.0, 0.0, 5, v_rms=1.0)
@@ -116,7 +116,7 @@ def test_pair_collisions_conserve_momentum_and_angular_momentum(collision_log):
     gn_p = np.sum((v1p - v2p) * n, axis=1)
     ratio = -gn_p / gn
     tc = np.isclose(ratio, 1.0, rtol=1e-9)  # TC-model elastic collisions
-    np.testing.assert_allclose(ratio[~tc], cell.restitution, rtol=1e-9)
+    np.testing.assert_allclose(ratio[~tc], cell.e, rtol=1e-9)
     assert tc.mean() < 0.2
 
 
@@ -418,7 +418,7 @@ def test_calendar_matches_full_recomputation():
         if j >= 0:
             out6 = collide_pair(vx[i], vy[i], w[i], vx[j], vy[j], w[j], *np.array(
                 [x[i] - x[j], y[i] - y[j]]) / math.hypot(x[i] - x[j], y[i] - y[j]),
-                cell.restitution, cell.beta0, cell.mu, cell.q, a, 1)  # fmt: skip
+                cell.e, cell.beta0, cell.mu, cell.q, a, 1)  # fmt: skip
             vx[i], vy[i], w[i], vx[j], vy[j], w[j] = out6
         else:
             nrm = {-1: (0.0, 1.0), -2: (0.0, -1.0), -3: (1.0, 0.0), -4: (-1.0, 0.0)}[j]

@@ -21,7 +21,7 @@ from granmf.experiment import (
 def test_paper_cell_and_area_fractions():
     cell = paper_cell()
     assert (cell.height, cell.width, cell.diameter, cell.mass) == (0.068, 0.06, 0.006, 4.6e-4)
-    assert (cell.restitution, cell.wall_restitution, cell.beta0, cell.mu, cell.q) == (
+    assert (cell.e, cell.wall_restitution, cell.beta0, cell.mu, cell.q) == (
         0.64,
         0.71,
         0.7,
@@ -59,7 +59,7 @@ def test_cell_is_frozen_and_replace_validates():
         (dict(n_particles=2.5), "n_particles"),
         (dict(n_particles=True), "n_particles"),
         (dict(n_particles=200), "n_particles"),  # above close packing
-        (dict(restitution=1.1), "e"),
+        (dict(e=1.1), "e"),
         (dict(wall_restitution=-0.1), "wall_restitution"),
         (dict(beta0=1.5), "beta0"),
         (dict(mu=-1.0), "mu"),

@@ -481,7 +481,7 @@ def test_balance_property_injection_equals_dissipation(
     e, beta0, alpha_, n_hot_fraction, hot_layer, ratio, a_omega, wall_model
 ):
     """For any cell, T_y of the balance makes injection (12) equal dissipation (5)."""
-    cell = CELL.replace(restitution=e, beta0=beta0, wall_restitution=alpha_, hot_layer=hot_layer)
+    cell = CELL.replace(e=e, beta0=beta0, wall_restitution=alpha_, hot_layer=hot_layer)
     n_hot = n_hot_fraction * cell.n_particles / 2
     cold_area = (cell.height - 2 * hot_layer) * cell.width
     assume((cell.n_particles - 2 * n_hot) * math.pi * cell.diameter**2 / 4 < 0.9 * cold_area)
@@ -503,7 +503,7 @@ def test_limits_of_eq13():
     assert fb.cold_zone_temperature(CELL, 0.3, n_hot=0.0, ratio_yx=3.0) == 0.0
     # elastic disks without roughness: only the wall dissipates, injection (12) = 0 alone:
     # (1+alpha)^2 <V^2> I_1 = (1 - alpha^2) I_3  ->  T_y = m (A w)^2 (1+alpha)/(4 (1-alpha))
-    elastic = CELL.replace(restitution=1.0)
+    elastic = CELL.replace(e=1.0)
     got = fb.cold_zone_temperature(elastic, 0.3, effective_restitution=False, **kw)
     alpha_ = CELL.wall_restitution
     wall_only = CELL.mass * 0.09 * (1 + alpha_) / (4 * (1 - alpha_))

@@ -48,8 +48,8 @@ def test_exact_tracks_recover_every_collision_parameter(exact_estimate):
     c = est.collisions
     assert est.n_collisions > 50 and len(est.wall_hits) > 50
     # each accepted collision: exactly the rule that generated it (rounding only)
-    np.testing.assert_allclose(c.r, cell.restitution, atol=1e-9)
-    beta_rule = granmf.tangential_restitution(np.abs(c.gn), np.abs(c.gt), e=cell.restitution,
+    np.testing.assert_allclose(c.r, cell.e, atol=1e-9)
+    beta_rule = granmf.tangential_restitution(np.abs(c.gn), np.abs(c.gt), e=cell.e,
                                               beta0=cell.beta0, mu=cell.mu, q=cell.q)  # fmt: skip
     np.testing.assert_allclose(c.beta, beta_rule, atol=1e-8)
     assert (c.beta < cell.beta0 - 0.1).sum() > 10 and (c.beta > cell.beta0 - 1e-9).sum() > 10
@@ -84,7 +84,7 @@ def test_exact_contact_time_and_wall_velocity(exact_estimate, paper_gas):
     ("changes", "beta_exact"),
     [({"mu": 0.0, "beta0": 0.7}, -1.0),  # smooth: no tangential impulse
      ({"mu": math.inf, "beta0": 0.3}, 0.3),  # no sliding: constant beta0
-     ({"restitution": 1.0, "mu": math.inf, "beta0": -1.0}, -1.0)],  # elastic smooth
+     ({"e": 1.0, "mu": math.inf, "beta0": -1.0}, -1.0)],  # elastic smooth
 )  # fmt: skip
 def test_exact_limits(changes, beta_exact):
     cell = granmf.paper_cell(8, **changes)
@@ -93,13 +93,13 @@ def test_exact_limits(changes, beta_exact):
     coll, _, _ = tracking.find_events(tracking.read_tracks(df, _camera(cam)), _camera(cam))
     assert len(coll) > 10
     np.testing.assert_allclose(coll.beta, beta_exact, atol=1e-8)
-    np.testing.assert_allclose(coll.r, cell.restitution, atol=1e-9)
+    np.testing.assert_allclose(coll.r, cell.e, atol=1e-9)
 
 
 def test_camera_noise_estimates_within_their_intervals():
     """Paper's resolution (720 px), quantised holes and 0.1 px noise at 900 fps: the
     bootstrap intervals hold the truth, and the pooled noise is the rendered one."""
-    cell = granmf.paper_cell(8, restitution=0.8, beta0=0.4, mu=0.25)
+    cell = granmf.paper_cell(8, e=0.8, beta0=0.4, mu=0.25)
     src = _gas(cell, duration=3.0, seed=5)
     df, cam = tracking.synthetic(src, cell=cell, noise_px=0.1, seed=2)
     est = tracking.estimate(df, _camera(cam), n_boot=400, seed=1)

@@ -145,7 +145,7 @@ class AnisotropicParams(eqx.Module):
         c0 = float(fluxbalance.reduced_wall_flux(0.0, alpha))
         c2 = float(fluxbalance.reduced_wall_flux(1.0, alpha)) - c0
         return cls(
-            *(float(v) for v in (cell.restitution, cell.beta0, cell.mu, cell.q, cell.mass)),
+            *(float(v) for v in (cell.e, cell.beta0, cell.mu, cell.q, cell.mass)),
             cell.radius,
             cell.width,
             float(zone.n_particles),

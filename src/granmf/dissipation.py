@@ -100,7 +100,7 @@ def energy_loss_per_collision(temperature, restitution, *, printed: bool = False
 
 def loss_factor(cell: Cell, effective: bool) -> float:
     """``1 - r^2`` or, with the tangential dissipation of Eq. (14), ``1 - r_e^2``."""
-    loss = 1 - cell.restitution**2
+    loss = 1 - cell.e**2
     if effective:
         loss += tangential_loss(cell.beta0, cell.q)
     return loss

@@ -57,8 +57,8 @@ class Cell:
         Disk mass ``m`` (kg).
     n_particles:
         Number ``N`` of disks (a positive integer).
-    restitution:
-        Disk-disk normal restitution ``r`` in [0, 1].
+    e:
+        Disk-disk normal restitution (the paper's ``r``) in [0, 1], as :attr:`Material.e`.
     wall_restitution:
         Disk-wall normal restitution ``alpha`` in [0, 1] (top and bottom walls).
     beta0:
@@ -80,7 +80,7 @@ class Cell:
     diameter: float = PAPER_DIAMETER
     mass: float = PAPER_MASS
     n_particles: int = 24
-    restitution: float = PAPER_MATERIAL.e
+    e: float = PAPER_MATERIAL.e
     wall_restitution: float = 0.71
     beta0: float = PAPER_MATERIAL.beta0
     mu: float = PAPER_MATERIAL.mu
@@ -98,7 +98,7 @@ class Cell:
         if isinstance(n, bool) or not isinstance(n, numbers.Integral) or n < 1:
             raise ParameterError("n_particles", n, "integers >= 1")
         object.__setattr__(self, "n_particles", int(n))
-        Material(self.restitution, self.beta0, self.mu, self.q)  # validates e, beta0, mu, q
+        Material(self.e, self.beta0, self.mu, self.q)  # validates e, beta0, mu, q
         check_range("wall_restitution", self.wall_restitution, 0.0, 1.0)
         check_range("hot_layer", self.hot_layer, 0.0, self.height / 2, lo_open=True, hi_open=True)
         if self.area_fraction >= CLOSE_PACKING[2]:
@@ -129,7 +129,7 @@ class Cell:
     @property
     def material(self) -> Material:
         """The disk-disk collision parameters as a :class:`~granmf.Material`."""
-        return Material(self.restitution, self.beta0, self.mu, self.q)
+        return Material(self.e, self.beta0, self.mu, self.q)
 
     def replace(self, **changes) -> Cell:
         """A copy with some fields changed (validated again)."""

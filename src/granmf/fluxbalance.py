@@ -266,7 +266,7 @@ def predict(
     t_y = cold_zone_temperature(
         cell, a_omega, n_hot=n_hot, ratio_yx=ratio, wall_model=wall_model, **options
     )
-    used = float(_cell_effective_restitution(cell)) if effective_restitution else cell.restitution
+    used = float(_cell_effective_restitution(cell)) if effective_restitution else cell.e
     return FluxBalancePrediction(
         cell=cell,
         n_hot=float(n_hot),
@@ -281,7 +281,7 @@ def predict(
 
 def _cell_effective_restitution(cell: Cell) -> float:
     """:func:`effective_restitution` of the cell's disks (0.462 for the paper's)."""
-    return float(effective_restitution(cell.restitution, cell.beta0, cell.q))
+    return float(effective_restitution(cell.e, cell.beta0, cell.q))
 
 
 # --------------------------------------------------------------------------- fitting

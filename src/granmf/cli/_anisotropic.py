@@ -94,7 +94,7 @@ def run(args) -> int:
     runs = pred.runs()
     cell = cells[0]
     parameters = {
-        "e": cell.restitution, "beta0": cell.beta0, "mu": cell.mu, "q": cell.q,
+        "e": cell.e, "beta0": cell.beta0, "mu": cell.mu, "q": cell.q,
         "alpha": cell.wall_restitution,
         "alpha_side": options.get("alpha_side", cell.wall_restitution),
         "rough_walls": options["rough_walls"],

@@ -239,9 +239,9 @@ def cell_params(
         raise ParameterError("rule", rule, "{" + ", ".join(RULES) + "}")
     if wall not in WALL_RULES:
         raise ParameterError("wall", wall, "{" + ", ".join(WALL_RULES) + "}")
-    if collisional_transfer and cell.restitution <= 0:
+    if collisional_transfer and cell.e <= 0:
         raise ParameterError(
-            "restitution", cell.restitution, "(0, 1] with collisional_transfer=True"
+            "e", cell.e, "(0, 1] with collisional_transfer=True"
         )
     wall_beta0 = cell.beta0 if wall_beta0 is None else wall_beta0
     wall_mu = cell.mu if wall_mu is None else wall_mu
@@ -277,11 +277,11 @@ def cell_params(
 
     return CellParams(
         width=cell.width, height=cell.height, radius=a, mass=mass, q=q,
-        inertia=inertia, e=cell.restitution, beta0=cell.beta0, mu=cell.mu,
+        inertia=inertia, e=cell.e, beta0=cell.beta0, mu=cell.mu,
         alpha=cell.wall_restitution, wall_beta0=wall_beta0, wall_mu=wall_mu,
         amp=amplitude, omega=omega, dt=dt, weight=weight, hot_layer=hot_layer,
         v_range=4.0 * a_omega, w_range=2.0 * a_omega / a, phi_cap=phi_cap,
-        transfer=cell.diameter * (1 + cell.restitution) / (2 * cell.restitution)
+        transfer=cell.diameter * (1 + cell.e) / (2 * cell.e)
         if collisional_transfer else 0.0,
         n_steps=steps_per_chunk, n_bins=n_bins, n_hist=n_hist, nx=nx,
         ny=ny, rule=rule, wall_rule=wall,

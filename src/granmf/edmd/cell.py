@@ -167,7 +167,7 @@ def cell_params(
     v_scale = a_omega if a_omega > 0 else 1.0
     fvals = {
         "width": cell.width, "height": cell.height, "radius": cell.radius, "mass": cell.mass,
-        "q": cell.q, "e": cell.restitution, "beta0": cell.beta0, "mu": cell.mu,
+        "q": cell.q, "e": cell.e, "beta0": cell.beta0, "mu": cell.mu,
         "alpha": alpha, "alpha_side": alpha_side, "wall_beta0": wall_beta0,
         "wall_mu": wall_mu, "amp": amplitude, "omega": omega, "t_contact": t_contact,
         "u_floor": u_floor, "hot_layer": hot_layer, "v_range": 4.0 * v_scale,
