@@ -246,9 +246,12 @@ def simulate_table1(selected, settings, done, out_path, make_row, save, workers=
         if workers == 1 or len(todo) <= 1:
             run_table1(todo, seed=settings["seed"], checkpoint=ckpt, on_result=on_result, **kw)
         else:
+            import multiprocessing
             from concurrent.futures import ProcessPoolExecutor
 
-            with ProcessPoolExecutor(min(workers, len(todo))) as ex:
+            # spawned, not forked: a fork of a process that holds JAX's threads can deadlock
+            spawn = multiprocessing.get_context("spawn")
+            with ProcessPoolExecutor(min(workers, len(todo)), mp_context=spawn) as ex:
                 run_table1(todo, seed=settings["seed"], executor=ex, checkpoint=ckpt,
                            on_result=on_result, **kw)  # fmt: skip
     except KeyboardInterrupt:
