@@ -322,7 +322,24 @@ def test_cli_bad_input_one_line_exit_2(argv, capsys):
 
 
 def test_notebook_07_runs():
-    run_notebook("07_anisotropic.ipynb")
+    """Notebook 07: four figures; its theory column does not depend on A or A omega at fixed
+    phi, gives the larger T_y/T_x at the lower phi, and is the library's prediction."""
+    import re
+
+    from helpers import notebook_outputs
+
+    text, images = notebook_outputs(run_notebook("07_anisotropic.ipynb"))
+    assert images == 4
+    rows = re.findall(r"^\s*(0\.\d+)\s+\S+\s+\S+ \|\s+(\S+)\s.*\|\s+(\S+)\s", text, re.M)
+    theory = {}
+    for phi, yx, rot in rows:
+        theory.setdefault(phi, set()).add((float(yx), float(rot)))
+    assert set(theory) == {"0.166", "0.083"} and all(len(v) == 1 for v in theory.values())
+    (yx_dense, rot_dense), (yx_dilute, _) = theory["0.166"].pop(), theory["0.083"].pop()
+    assert yx_dilute > yx_dense
+    pred = an.table1_prediction()
+    assert yx_dense == pytest.approx(float(pred.ratio_yx[0]), abs=1e-3)
+    assert rot_dense == pytest.approx(float(pred.ratio_tr_rot[0]), abs=1e-3)
 
 
 def test_no_hot_layer_disks_is_refused():

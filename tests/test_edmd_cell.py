@@ -366,9 +366,22 @@ def test_tc_regularisation_effect_below_statistical_error():
 
 
 def test_notebook_runs():
-    from helpers import run_notebook
+    """Notebook 06 (fast mode): two figures; its frame-sampled cold-zone ratios agree with
+    the exact time-weighted ones (an independent average of the same run) within 5 standard
+    errors, and its energy budget closes within 5 standard errors."""
+    import re
 
-    run_notebook("06_edmd_cell.ipynb")
+    from helpers import notebook_outputs, run_notebook
+
+    text, images = notebook_outputs(run_notebook("06_edmd_cell.ipynb"))
+    assert images == 2
+    row = re.search(r"^\s+3\s+24 .*?\| .*?(\S+) ± (\S+) \|.*?(\S+) ± (\S+)$", text, re.M)
+    yx, yx_err, rot, rot_err = map(float, row.groups())
+    exact = eval(re.search(r"exact time-weighted cold zone: (\{.*\})", text).group(1))
+    assert abs(yx - exact["ratio_yx"]) <= 5 * yx_err
+    assert abs(rot - exact["ratio_tr_rot"]) <= 5 * rot_err
+    balance, err = map(float, re.search(r"^balance\s+(\S+) ± (\S+)", text, re.M).groups())
+    assert abs(balance) <= 5 * err
 
 
 def test_calendar_matches_full_recomputation():

@@ -294,9 +294,22 @@ def test_edmd_tracks_recover_the_paper_parameters(edmd_run):
 
 
 def test_notebook_08():
-    from helpers import run_notebook
+    """Notebook 08: the Fig. 7 plot; r, beta0, mu and alpha of camera-rendered EDMD tracks
+    inside their printed 95 % intervals; the noise-corrected T_tr/T_rot at 900 fps closer
+    to the exact value than the raw frame-difference one."""
+    import re
 
-    run_notebook("08_tracking.ipynb")
+    from helpers import notebook_outputs, run_notebook
+
+    text, images = notebook_outputs(run_notebook("08_tracking.ipynb"))
+    assert images == 1
+    for name in ("r", "beta0", "mu", "alpha"):
+        m = re.search(rf"^{name}\s+true (\S+)\s+estimate \S+\s+95% CI \[(\S+), (\S+)\]", text, re.M)
+        true, lo, hi = map(float, m.groups())
+        assert lo <= true <= hi, name
+    m = re.search(r"^Ttr_over_Trot\s+exact (\S+)\s+estimate (\S+) ± \S+\s+raw (\S+)", text, re.M)
+    exact, corrected, raw = map(float, m.groups())
+    assert abs(corrected - exact) < abs(raw - exact)
 
 
 def test_lab_frame_cold_zone_matches_edmd_exact_time_averages(edmd_run):
