@@ -19,9 +19,6 @@ from ..collision import RULES
 from ..dsmc.cell import WALL_RULES
 from ..params import ParameterError
 
-#: longest --duration / --transient (s), as granmf table1
-_MAX_TIME = 1e5
-
 #: ``granmf table1 --method edmd`` run settings: measured and discarded times (s)
 TABLE1_SETTINGS = {
     "full": {"duration": 1000.0, "transient": 20.0},
@@ -78,7 +75,7 @@ def _case(args):
         return None, cell, args.amplitude, args.frequency
     k = 3 if args.run is None else args.run
     if not 1 <= k <= len(TABLE1):
-        raise ParameterError("run", k, f"[1, {len(TABLE1)}]")
+        raise ParameterError("--run", k, f"[1, {len(TABLE1)}]")
     case = TABLE1[k - 1]
     return k, case.cell, case.amplitude, case.frequency
 
@@ -128,27 +125,13 @@ def _text(r) -> str:
     return "\n".join(lines)
 
 
-def _load_result(path, settings):
-    if path is None or not os.path.exists(path):
-        return None
-    from ..dsmc import load_checkpoint
-
-    meta = load_checkpoint(path, {})[3] or {}
-    if meta.get("settings") != settings:
-        raise ParameterError("out", path, "a file of the same settings; use another --out")
-    return meta.get("row")
-
-
 def _check(args) -> None:
     """The arguments that no library function sees, checked before any work starts."""
     from .._atomic import remove_stale_temporaries
-    from ._output import check_output, check_seed
+    from ._output import check_output, check_seed, check_times
 
     check_seed(args.seed)
-    for name, value, lo_open in (("--duration", args.duration, True),
-                                 ("--transient", args.transient, False)):  # fmt: skip
-        if not ((0 < value) if lo_open else (0 <= value)) or not value <= _MAX_TIME:
-            raise ParameterError(name, value, f"{'(' if lo_open else '['}0, {_MAX_TIME:g}] s")
+    check_times(args.duration, args.transient)
     if args.out:
         check_output("--out", args.out)
         remove_stale_temporaries(args.out)
@@ -161,7 +144,7 @@ def run(args) -> int:
 
     from ..dsmc import save_checkpoint
     from ..experiment import TABLE1
-    from ._output import emit
+    from ._output import emit, load_saved
 
     _check(args)
     if args.geometry == "box":
@@ -175,7 +158,7 @@ def run(args) -> int:
     settings = {"run": k, "n": cell.n_particles, "amplitude": amplitude,
                 "frequency": frequency, "seed": args.seed, **kw}  # fmt: skip
     settings = json.loads(json.dumps(settings))
-    r = _load_result(args.out, settings)
+    r = (load_saved(args.out, settings) or {}).get("row")
     if r is None or args.frames:
         from ..edmd import run_cell
 

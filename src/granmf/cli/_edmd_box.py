@@ -15,7 +15,7 @@ import json
 import os
 import sys
 
-from ..params import Material, ParameterError
+from ..params import Material
 
 #: default initial T_tr = T_rot (J): near the steady state of the default drive
 DEFAULT_T0 = 1e-5
@@ -51,9 +51,9 @@ def _text(s: dict) -> str:
 
 def run(args) -> int:
     """Run (or reprint) one box; returns the exit status."""
-    from ..dsmc import load_checkpoint, save_checkpoint
+    from ..dsmc import save_checkpoint
     from ..models import steady_state_ratio
-    from ._output import check_count, emit
+    from ._output import check_count, emit, load_saved
 
     n = args.n if args.n is not None else 1000
     check_count("--n", n, 2, 10**5, "the box holds at most 1e5 disks here")
@@ -64,12 +64,7 @@ def run(args) -> int:
                 "rule": args.rule, "material": [args.e, args.beta0, args.mu],
                 "seed": args.seed}  # fmt: skip
     settings = json.loads(json.dumps(settings))
-    summary = None
-    if args.out is not None and os.path.exists(args.out):
-        meta = load_checkpoint(args.out, {})[3] or {}
-        if meta.get("settings") != settings:
-            raise ParameterError("--out", args.out, "a file of the same settings; use another")
-        summary = meta.get("summary")
+    summary = (load_saved(args.out, settings) or {}).get("summary")
     if summary is None:
         from ..edmd.box import run_box
 

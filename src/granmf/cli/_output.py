@@ -107,6 +107,44 @@ def check_seed(value: int) -> int:
     return check_count("--seed", value, 0, 2**63 - 1, "a 64-bit seed")
 
 
+#: longest --duration / --transient (s): 5000 times the paper's 20 s runs, days of computing
+MAX_TIME = 1e5
+
+
+def check_times(duration: float, transient: float) -> None:
+    """Refuse a measured time outside ``(0, MAX_TIME]`` s or a transient outside
+    ``[0, MAX_TIME]`` s (``--duration``, ``--transient``)."""
+    from ..params import ParameterError
+
+    for name, value, lo_open in (("--duration", duration, True),
+                                 ("--transient", transient, False)):  # fmt: skip
+        if not ((0 < value) if lo_open else (0 <= value)) or not value <= MAX_TIME:
+            raise ParameterError(
+                name, value, f"{'(' if lo_open else '['}0, {MAX_TIME:g}] s "
+                "(5000 times the paper's 20 s runs)"
+            )  # fmt: skip
+
+
+def load_saved(path, settings: dict) -> dict | None:
+    """The metadata of a results file ``--out`` written with the same ``settings`` (a
+    finished run to reprint or resume), ``None`` if there is none; a file of other settings
+    is refused."""
+    import os
+
+    from ..dsmc import load_checkpoint
+    from ..params import ParameterError
+
+    if path is None or not os.path.exists(path):
+        return None
+    meta = load_checkpoint(path, {})[3] or {}
+    if meta.get("settings") != settings:
+        raise ParameterError(
+            "--out", path, f"a file of the same settings (has {meta.get('settings')}, "
+            f"requested {settings}); use another --out"
+        )  # fmt: skip
+    return meta
+
+
 def physical_memory() -> float:
     """Bytes of physical memory of this machine (``inf`` if unknown)."""
     import os

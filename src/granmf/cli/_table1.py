@@ -24,7 +24,16 @@ from .._atomic import remove_stale_temporaries
 from ..collision import RULES
 from ..dsmc.cell import WALL_RULES
 from ..params import ParameterError
-from ._output import PLOT_FORMATS, check_count, check_memory, check_output, check_seed, emit
+from ._output import (
+    PLOT_FORMATS,
+    check_count,
+    check_memory,
+    check_output,
+    check_seed,
+    check_times,
+    emit,
+    load_saved,
+)
 
 #: run settings: default and --quick (n_sim simulation particles, times in s)
 SETTINGS = {
@@ -85,16 +94,7 @@ def _save(path, settings, done):
 
 
 def _load(path, settings):
-    if path is None or not os.path.exists(path):
-        return {}
-    from ..dsmc import load_checkpoint
-
-    meta = load_checkpoint(path, {})[3] or {}
-    if meta.get("settings") != settings:
-        raise ParameterError(
-            "out", path, f"a file of the same settings (has {meta.get('settings')}, "
-            f"requested {settings}); use another --out"
-        )  # fmt: skip
+    meta = load_saved(path, settings) or {}
     return {int(k): v for k, v in meta.get("results", {}).items()}
 
 
@@ -118,8 +118,6 @@ def _row(k, case, res):
 #: memory estimate: bytes per simulation particle of the compiled cell step (an upper
 #: bound of its state, collision-cell lists and temporaries)
 _BYTES_PER_PARTICLE = 2000
-#: longest --duration / --transient (s): 5000 times the paper's 20 s runs, days of computing
-_MAX_TIME = 1e5
 
 
 def _check(args, settings) -> None:
@@ -129,13 +127,7 @@ def _check(args, settings) -> None:
         check_memory("--n-sim", settings["n_sim"], _BYTES_PER_PARTICLE * settings["n_sim"],
                      f"{settings['n_sim']} particles")  # fmt: skip
     check_count("--workers", args.workers, 1, 1024)
-    for name, lo_open in (("duration", True), ("transient", False)):
-        value = settings[name]
-        if not ((0 < value) if lo_open else (0 <= value)) or not value <= _MAX_TIME:
-            raise ParameterError(
-                f"--{name}", value, f"{'(' if lo_open else '['}0, {_MAX_TIME:g}] s "
-                "(5000 times the paper's 20 s runs)"
-            )  # fmt: skip
+    check_times(settings["duration"], settings["transient"])
     check_seed(args.seed)
     if args.out:
         check_output("--out", args.out)
