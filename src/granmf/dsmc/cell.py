@@ -240,9 +240,7 @@ def cell_params(
     if wall not in WALL_RULES:
         raise ParameterError("wall", wall, "{" + ", ".join(WALL_RULES) + "}")
     if collisional_transfer and cell.e <= 0:
-        raise ParameterError(
-            "e", cell.e, "(0, 1] with collisional_transfer=True"
-        )
+        raise ParameterError("e", cell.e, "(0, 1] with collisional_transfer=True")
     wall_beta0 = cell.beta0 if wall_beta0 is None else wall_beta0
     wall_mu = cell.mu if wall_mu is None else wall_mu
     check_range("wall_beta0", wall_beta0, -1.0, 1.0)

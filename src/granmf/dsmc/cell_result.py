@@ -16,7 +16,7 @@ import numpy as np
 
 from ..params import ParameterError
 
-__all__ = ["CROSSING_NORMS", "VibratedCellResult", "analyse", "crossing_hot_layer"]
+__all__ = ["CROSSING_NORMS", "VibratedCellResult", "analyse", "batch_layout", "crossing_hot_layer"]
 
 
 #: Normalisations of the profiles for the crossing-point rule of H_H.
@@ -232,6 +232,13 @@ _PROFILE_FIELDS = ("y", "y_edges", "phi", "phi_err", "T_x", "T_x_err", "T_y", "T
                    "T_rot", "T_rot_err", "mean_abs_vy", "mean_abs_vy_err")  # fmt: skip
 
 
+def batch_layout(done: int, n_batches: int) -> tuple[int, int]:
+    """``(batches, chunks per batch)`` of :func:`analyse` for ``done`` measured chunks and
+    ``n_batches`` requested batches (at least 2 batches; the last chunks may be left out)."""
+    per_batch = max(1, done // n_batches)
+    return max(2, min(n_batches, done // per_batch)), per_batch
+
+
 def analyse(out, n_transient, done, par, params, e_start, interrupted):
     """Turn the per-chunk tallies into a :class:`VibratedCellResult`.
 
@@ -239,9 +246,7 @@ def analyse(out, n_transient, done, par, params, e_start, interrupted):
     ``weight``, ``mass`` (kg), ``inertia`` (kg m^2), ``radius``, ``height``, ``width`` (m),
     ``v_range`` (m/s), ``w_range`` (rad/s) (:meth:`granmf.dsmc.cell.CellParams.numbers`);
     ``params``: the run's JSON record; ``e_start``: the initial kinetic energy (J)."""
-    nb_req = params["n_batches"]
-    per_batch = max(1, done // nb_req)
-    n_batches = max(2, min(nb_req, done // per_batch))
+    n_batches, per_batch = batch_layout(done, params["n_batches"])
     use = slice(n_transient, n_transient + n_batches * per_batch)
 
     def batched(x):

@@ -36,7 +36,7 @@ import numpy as np
 
 from ..collision import RULES
 from ..dsmc.cell import WALL_RULES
-from ..dsmc.cell_result import CROSSING_NORMS, VibratedCellResult, analyse
+from ..dsmc.cell_result import CROSSING_NORMS, VibratedCellResult, analyse, batch_layout
 from ..params import ParameterError, check_range
 from .results import CellFrames, EDMDCellResult, batch_ratios
 
@@ -396,8 +396,7 @@ def run_cell(
         "width": cell.width, "dt": 1.0 / fps, "v_range": fp[17], "w_range": fp[18],
     }  # fmt: skip
     base = analyse(out, n_transient, done, par, meta, e_start, res.interrupted)
-    nb = base.params["n_batches"]
-    per = max(1, done // n_batches)  # as analyse
+    nb, per = batch_layout(done, n_batches)
     use = slice(n_transient, n_transient + nb * per)
 
     def batched(x):
