@@ -84,17 +84,23 @@ def recovery(store, path):
         _do(store, path, key, lambda cell=cell, res=res: _item(cell, res, fps=900, noise=0.1))
 
 
+#: coverage groups: (set, noise px); "C0" is set C with pixel rounding only
+COVERAGE = {"paper": ("paper", 0.1), "B": ("B", 0.1), "C": ("C", 0.1), "D": ("D", 0.1),
+            "C0": ("C", 0.0)}  # fmt: skip
+
+
 def coverage(store, path, n_seeds=50):
-    for seed in range(n_seeds):
-        key = f"coverage/{seed}"
-        if key in store:
-            continue
-        cell, res = _run(SETS["paper"], seed=1000 + seed, duration=8.0)
+    for group, (name, noise) in COVERAGE.items():
+        for seed in range(n_seeds):
+            key = f"coverage/{group}/{seed}"
+            if key in store:
+                continue
+            cell, res = _run(SETS[name], seed=1000 + seed, duration=8.0)
 
-        def make(cell=cell, res=res, s=seed):
-            return _item(cell, res, fps=900, noise=0.1, seed=s)
+            def make(cell=cell, res=res, s=seed, noise=noise):
+                return _item(cell, res, fps=900, noise=noise, seed=s)
 
-        _do(store, path, key, make)
+            _do(store, path, key, make)
 
 
 def bias(store, path, n_seeds=4):
@@ -131,18 +137,24 @@ def table(store):
             cells.append(f"{t:.2f} / {e['value']:.4f} [{e['ci95'][0]:.4f}, {e['ci95'][1]:.4f}]"
                          f"{mark}")  # fmt: skip
         out.append(f"| {name} | " + " | ".join(cells) + f" | {it['n_collisions']} |")
-    cov = [v for k, v in store.items() if k.startswith("coverage/")]
-    if cov:
-        out += ["", f"### Coverage of the 95 % intervals ({len(cov)} seeds, paper's set, 8 s, "
-                "900 fps, 0.1 px)", "", "| quantity | coverage | mean est. - truth | "
-                "mean CI half-width |", "|---|---|---|---|"]  # fmt: skip
-        for k in (*NAMES, *RATIOS):
-            ins = [_inside(v["est"][k], v["truth"][k]) for v in cov]
-            dev = [v["est"][k]["value"] - v["truth"][k] for v in cov]
-            hw = [0.5 * (v["est"][k]["ci95"][1] - v["est"][k]["ci95"][0]) for v in cov]
-            out.append(f"| {k} | {np.mean(ins):.0%} ({sum(ins)}/{len(ins)}) | "
-                       f"{np.mean(dev):+.4f} ± {np.std(dev, ddof=1) / np.sqrt(len(dev)):.4f} | "
-                       f"{np.mean(hw):.4f} |")  # fmt: skip
+    groups = {}
+    for k, v in store.items():
+        if k.startswith("coverage/"):
+            groups.setdefault(k.split("/")[1], []).append(v)
+    if groups:
+        n = min(len(v) for v in groups.values())
+        out += ["", f"### Coverage of the 95 % intervals ({n} seeds per set, 8 s of 24 disks, "
+                "900 fps, 720 px)", "", "| set (noise) | quantity | coverage | "
+                "mean est. - truth | mean CI half-width |", "|---|---|---|---|---|"]  # fmt: skip
+        for group, (name, noise) in COVERAGE.items():
+            cov = groups.get(group, [])
+            for k in (*NAMES, *RATIOS) if cov else ():
+                ins = [_inside(v["est"][k], v["truth"][k]) for v in cov]
+                dev = [v["est"][k]["value"] - v["truth"][k] for v in cov]
+                hw = [0.5 * (v["est"][k]["ci95"][1] - v["est"][k]["ci95"][0]) for v in cov]
+                out.append(f"| {name} ({noise:g} px) | {k} | {np.mean(ins):.0%} "
+                           f"({sum(ins)}/{len(ins)}) | {np.mean(dev):+.4f} ± {_sem(dev):.4f} | "
+                           f"{np.mean(hw):.4f} |")  # fmt: skip
     rows = {}
     for k, v in store.items():
         if k.startswith("bias/"):

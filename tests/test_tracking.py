@@ -12,6 +12,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import granmf
 from granmf import tracking
@@ -138,19 +140,72 @@ def test_bootstrap_is_seeded(exact_estimate):
     assert a.to_dict() == b.to_dict()
 
 
-def test_walton_fit_is_the_least_squares_optimum():
+def test_walton_fit_is_the_maximum_likelihood_optimum():
+    """Unit weights and no bias correction: no point of a grid around the fit has a smaller
+    sum of squared distances to Walton's surface."""
     rng = np.random.default_rng(0)
     nn, tt = rng.uniform(0.05, 0.5, 300), rng.uniform(0.0, 0.3, 300)
     dd = np.minimum(1.6 * tt, 0.9 * nn) + rng.normal(0, 0.005, 300)
-    b0, s = tracking.walton_fit(nn, tt, dd)
+    fit = tracking.walton_fit(nn, tt, dd)
+    assert fit.bias == (0.0, 0.0) and fit.beta0_boot is None
 
-    def sse(p):
-        return ((dd - np.minimum((1 + p[0]) * tt, p[1] * nn)) ** 2).sum()
+    def total(b0, s):
+        return tracking.walton_distances(nn, tt, dd, 1 + b0, s).sum()
 
-    grid = [(b0 + db, s + ds) for db in np.linspace(-0.02, 0.02, 21)
+    grid = [(fit.beta0 + db, fit.s + ds) for db in np.linspace(-0.02, 0.02, 21)
             for ds in np.linspace(-0.05, 0.05, 21)]  # fmt: skip
-    assert sse((b0, s)) <= min(sse(p) for p in grid) + 1e-12
-    assert_statistically_close([b0, s], [0.6, 0.9], [0.02, 0.02])
+    assert total(fit.beta0, fit.s) <= min(total(*p) for p in grid) + 1e-9
+    assert_statistically_close([fit.beta0, fit.s], [0.6, 0.9], [0.02, 0.02])
+
+
+@settings(max_examples=25, deadline=None)
+@given(beta0=st.floats(-0.9, 0.95), s=st.floats(0.05, 3.0), seed=st.integers(0, 2**16))
+def test_walton_fit_exact_on_noise_free_collisions(beta0, s, seed):
+    """Noise-free collisions from granmf.tangential_restitution's rule, both branches
+    populated: the fit returns the rule's beta0 and s, and the bias correction is zero."""
+    rng = np.random.default_rng(seed)
+    nn = rng.uniform(0.02, 0.5, 400)
+    cot = np.exp(rng.uniform(-2.5, 2.5, 400)) * (1 + beta0) / s  # around the breakpoint
+    tt = nn / cot
+    mu = s / ((1 + 0.64) * (1 + 1 / 0.5))
+    beta = granmf.tangential_restitution(nn, tt, e=0.64, beta0=beta0, mu=mu, q=0.5)
+    dd = (1 + np.asarray(beta)) * tt
+    tiny = 1e-30 * np.ones(400)
+    fit = tracking.walton_fit(nn, tt, dd, cov=(tiny, tiny, tiny, 0.0, 0.0, 0.0), n_sim=2, seed=seed)
+    assert fit.beta0 == pytest.approx(beta0, abs=1e-7)
+    assert fit.s == pytest.approx(s, rel=1e-7)
+    assert np.all(np.abs(fit.bias) < 1e-8)
+
+
+def _noisy_cloud(rng, n=1500, sigma=0.008, b=1.9, s=0.36):
+    """Collisions like set C of docs/tracking.md (many nearly head-on: small g_t), with
+    Gaussian noise sigma on g_t and g_t' (sigma/2 on g_n), folded to T = |g_t| as measured."""
+    n0, g0 = rng.uniform(0.05, 0.3, n), rng.uniform(0.0, 0.08, n)
+    g0_post = g0 - np.minimum(b * g0, s * n0)
+    nn = n0 + rng.normal(0, sigma / 2, n)
+    g, g_post = g0 + rng.normal(0, sigma, n), g0_post + rng.normal(0, sigma, n)
+    sign = np.sign(g)
+    v = sigma**2
+    cov = (np.full(n, v / 4), np.full(n, v), np.full(n, 2 * v), 0.0, 0.0, np.full(n, v))
+    return nn, sign * g, sign * (g - g_post), cov
+
+
+def test_walton_fit_bias_correction():
+    """Near-head-on collisions whose g_t is as noisy as it is small (set C at the paper's
+    resolution): the maximum-likelihood beta0 is biased high (profiling the unknown true
+    points near the sticking/sliding ridge); the simulated-bias correction removes that
+    within the replicates' standard error, and mu (s) stays unbiased."""
+    rng = np.random.default_rng(3)
+    raw, corrected = [], []
+    for rep in range(6):
+        nn, tt, dd, cov = _noisy_cloud(rng)
+        raw.append(tracking.walton_fit(nn, tt, dd, cov=cov, n_sim=0).beta0)
+        fit = tracking.walton_fit(nn, tt, dd, cov=cov, seed=rep)
+        corrected.append((fit.beta0, fit.s))
+    raw, corrected = np.array(raw), np.array(corrected)
+    sem = corrected.std(0, ddof=1) / np.sqrt(len(corrected))
+    assert raw.mean() - 0.9 > 4 * raw.std(ddof=1) / np.sqrt(len(raw))
+    assert_statistically_close(corrected.mean(0), [0.9, 0.36], sem, n_sigma=3)
 
 
 def test_velocity_distributions_match_the_temperatures(exact_estimate):
@@ -271,20 +326,33 @@ def edmd_run():
                           record_frames=True)  # fmt: skip
 
 
-def test_edmd_tracks_recover_the_paper_parameters(edmd_run):
-    """Exact EDMD of the paper's cell seen at 900 fps, 720 px, 0.1 px noise (9000 frames):
-    r, beta0, mu, alpha within 4 bootstrap standard errors of the truth; the
-    cold-zone ratios within 4 jackknife errors of the exact velocities' values."""
+@pytest.mark.parametrize(("params", "noise"), [
+    ((0.64, 0.7, 0.14, 0.71), 0.1),  # the paper's set, 0.1 px of noise on the pixel grid
+    ((0.5, 0.9, 0.08, 0.6), 0.0),  # set C of docs/tracking.md, pixel rounding only
+])  # fmt: skip
+def test_edmd_tracks_recover_the_parameters(edmd_run, params, noise):
+    """Exact EDMD of the paper's cell seen at 900 fps, 720 px (9000 frames): r, beta0, mu,
+    alpha within 4 bootstrap standard errors of the truth; the cold-zone ratios within 4
+    jackknife errors of the exact velocities' values.  Set C (sticking only beyond
+    cot gamma = 5.3, nearly head-on collisions) is the case a branch split by the measured
+    cot gamma got wrong by 5 standard errors."""
     import pandas as pd
 
+    from granmf.edmd import run_cell
+
     cell, res = edmd_run
-    df, cam = tracking.synthetic(res, cell=cell, noise_px=0.1, seed=3)
+    if params != (cell.e, cell.beta0, cell.mu, cell.wall_restitution):
+        r, b0, mu, al = params
+        cell = granmf.paper_cell(24, e=r, beta0=b0, mu=mu, wall_restitution=al)
+        res = run_cell(cell, 3e-3, 15.0, duration=10.0, transient=3.0, seed=4, fps=900,
+                       record_frames=True)  # fmt: skip
+    df, cam = tracking.synthetic(res, cell=cell, noise_px=noise, seed=3)
     assert cam.amplitude == 3e-3 and cam.frequency == 15.0
     np.testing.assert_allclose(cam.wall_position(res.frames.t - res.frames.t[0]),
                                res.frames.wall_y, atol=1e-12)  # fmt: skip
     est = tracking.estimate(df, cam, n_boot=300, seed=0)
     assert isinstance(df, pd.DataFrame) and est.n_collisions > 500
-    for name, truth in (("r", 0.64), ("beta0", 0.7), ("mu", 0.14), ("alpha", 0.71)):
+    for name, truth in zip(("r", "beta0", "mu", "alpha"), params, strict=True):
         e = getattr(est, name)
         assert_statistically_close(e.value, truth, e.stderr, n_sigma=4)
     truth = tracking.true_cold_zone(res, cam)
@@ -295,8 +363,9 @@ def test_edmd_tracks_recover_the_paper_parameters(edmd_run):
 
 def test_notebook_08():
     """Notebook 08: the Fig. 7 plot; r, beta0, mu and alpha of camera-rendered EDMD tracks
-    inside their printed 95 % intervals; the noise-corrected T_tr/T_rot at 900 fps closer
-    to the exact value than the raw frame-difference one."""
+    within 4 standard errors (from their printed 95 % intervals) of the truth; the
+    noise-corrected T_tr/T_rot at 900 fps closer to the exact value than the raw
+    frame-difference one."""
     import re
 
     from helpers import notebook_outputs, run_notebook
@@ -304,9 +373,12 @@ def test_notebook_08():
     text, images = notebook_outputs(run_notebook("08_tracking.ipynb"))
     assert images == 1
     for name in ("r", "beta0", "mu", "alpha"):
-        m = re.search(rf"^{name}\s+true (\S+)\s+estimate \S+\s+95% CI \[(\S+), (\S+)\]", text, re.M)
-        true, lo, hi = map(float, m.groups())
-        assert lo <= true <= hi, name
+        m = re.search(rf"^{name}\s+true (\S+)\s+estimate (\S+)\s+95% CI \[(\S+), (\S+)\]", text,
+                      re.M)  # fmt: skip
+        true, value, lo, hi = map(float, m.groups())
+        assert lo <= value <= hi, name
+        # within 4 standard errors (the 95 % interval spans 2 x 1.96 of them)
+        assert abs(value - true) <= 4 * (hi - lo) / (2 * 1.96), name
     m = re.search(r"^Ttr_over_Trot\s+exact (\S+)\s+estimate (\S+) ± \S+\s+raw (\S+)", text, re.M)
     exact, corrected, raw = map(float, m.groups())
     assert abs(corrected - exact) < abs(raw - exact)

@@ -25,9 +25,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .tracking_events import Collisions, WallHits, find_events
-from .tracking_fit import Estimate, bootstrap_fits, cold_zone, velocity_distributions, walton_fit
+from .tracking_fit import Estimate, bootstrap_fits, cold_zone, velocity_distributions
 from .tracking_synth import rendered_pixel_size, synthetic, true_cold_zone
 from .tracking_table import COLUMNS, Camera, Tracks, read_tracks
+from .tracking_walton import WaltonFit, walton_distances, walton_fit
 
 __all__ = [
     "COLUMNS",
@@ -37,6 +38,7 @@ __all__ = [
     "TrackingEstimate",
     "Tracks",
     "WallHits",
+    "WaltonFit",
     "estimate",
     "estimate_tracks",
     "find_events",
@@ -46,6 +48,7 @@ __all__ = [
     "synthetic",
     "true_cold_zone",
     "velocity_distributions",
+    "walton_distances",
     "walton_fit",
 ]
 

@@ -359,7 +359,8 @@ def _pair_events(k, i, j, fits, var, floor, cam, tracks, rng, n_mc, gap):
     tt, dd = sgn * gt, sgn * (gt - gt2)  # |g_t| and (1 + beta)|g_t| of the fit, index 0
     nn = -gn
     cov = {"gn": _cov(gn, gn)[g], "gn_gn_post": _cov(gn, gn2)[g], "N": _cov(nn, nn)[g],
-           "T": _cov(tt, tt)[g], "N_D": _cov(nn, dd)[g], "T_D": _cov(tt, dd)[g]}  # fmt: skip
+           "T": _cov(tt, tt)[g], "N_D": _cov(nn, dd)[g], "T_D": _cov(tt, dd)[g],
+           "D": _cov(dd, dd)[g], "N_T": _cov(nn, tt)[g]}  # fmt: skip
 
     return Collisions(frame=tracks.frame[k[s]], i=i[s], j=j[s], t_c=tracks.t[k[s]] + tc[0, g],
                       n=n[0, g], gn=gn[0, g], gt=gt[0, g], gn_post=gn2[0, g], gt_post=gt2[0, g],

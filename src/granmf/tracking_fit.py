@@ -6,13 +6,10 @@
   the slope is attenuated by the tracking noise).
 * Walton's rule (paper's Fig. 7), ``beta = min(beta0, -1 + s cot gamma)`` with
   ``s = mu (1 + r)(1 + 1/q)`` (for disks the paper's ``1 + beta = 3 (1 + r) mu |cot gamma|``),
-  is fitted in its impulse form: with ``N = |g_n|``, ``T = |g_t|`` and the tangential change
-  ``D = (1 + beta) T``, ``D = min((1 + beta0) T, s N)``.  Unlike ``beta = -g_t'/g_t`` (a ratio
-  of noisy numbers that is biased towards 0 for nearly head-on collisions) ``D``, ``T`` and
-  ``N`` carry additive noise of the size of the velocity errors.  Every split of the cloud
-  sorted by ``cot gamma = N/T`` into a sliding and a sticking part has closed-form branch
-  slopes (errors-in-variables corrected as above); the least-squares split whose breakpoint
-  ``(1 + beta0)/s`` falls between its points is the fit.
+  is fitted in its impulse form ``D = min((1 + beta0) T, s N)`` (``N = |g_n|``,
+  ``T = |g_t|``, ``D = (1 + beta) T``) by errors-in-variables maximum likelihood with each
+  collision's noise covariance, minus the estimator's bias measured on simulated data
+  (:mod:`granmf.tracking_walton`).
 * The bootstrap over events (explicit seed) gives the 95 % percentile intervals.
 * Cold zone (``H_H <= y_cell <= d_v - H_H``): ``T_x = m <v_x^2>``, ``T_y = m <v_y^2>``,
   ``T_rot = I <w^2>`` from central differences between frames (stencils that straddle a
@@ -31,8 +28,9 @@ import numpy as np
 
 from .params import ParameterError
 from .tracking_table import Camera, Tracks
+from .tracking_walton import walton_fit
 
-__all__ = ["Estimate", "bootstrap_fits", "cold_zone", "velocity_distributions", "walton_fit"]
+__all__ = ["Estimate", "bootstrap_fits", "cold_zone", "velocity_distributions"]
 
 
 @dataclass(frozen=True)
@@ -53,78 +51,6 @@ def _through_origin(u, u2, c, var=0.0, cov=0.0):
     (B, n)); ``var``, ``cov``: each event's noise variance of ``u`` and covariance of
     ``u, u'``."""
     return -(c @ (u * u2 - cov)) / (c @ (u * u - var))
-
-
-def _split_fits(x, cols, c, lo, hi):
-    """Branch fits for the splits ``j`` in ``[lo, hi]`` (points ``[0, j)`` of the cloud
-    sorted by ``x = cot gamma`` slide): ``cols`` (n, 9) holds per event ``N^2, N D, N^2 -
-    var N, N D - cov(N, D), T^2, T D, T^2 - var T, T D - cov(T, D), D^2``.  Returns
-    ``(b, s, best)`` per row of the multiplicities ``c`` (B, n): sticking slope ``b = 1 +
-    beta0``, sliding slope ``s`` and the chosen split."""
-    vals = np.concatenate([cols, np.ones((len(x), 1))], axis=1)
-    total = c @ vals  # (B, 10)
-    start = c[:, :lo] @ vals[:lo]
-    pre = start[:, None, :] + np.concatenate(
-        [np.zeros((c.shape[0], 1, 10)), np.cumsum(c[:, lo:hi, None] * vals[None, lo:hi], axis=1)],
-        axis=1,
-    )  # prefix sums for j = lo..hi: (B, hi - lo + 1, 10)
-    suf = total[:, None, :] - pre
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = pre[..., 3] / pre[..., 2]
-        b = suf[..., 7] / suf[..., 6]
-        sse = (pre[..., 8] - 2 * s * pre[..., 1] + s * s * pre[..., 0]
-               + suf[..., 8] - 2 * b * suf[..., 5] + b * b * suf[..., 4])  # fmt: skip
-        xb = b / s
-    cnt = pre[..., 9]
-    valid = (cnt >= 2) & (suf[..., 9] >= 2) & (s > 0) & (b > 0)
-    j = np.arange(lo, hi + 1)
-    xlo = np.where(j > 0, x[np.maximum(j - 1, 0)], -np.inf)[None]
-    xhi = np.where(j < len(x), x[np.minimum(j, len(x) - 1)], np.inf)[None]
-    consistent = valid & (xb >= xlo) & (xb <= xhi)
-    sse_c = np.where(consistent, sse, np.inf)
-    sse_v = np.where(valid, sse, np.inf)
-    best = np.where(np.isfinite(sse_c.min(1)), sse_c.argmin(1), sse_v.argmin(1))
-    rows = np.arange(c.shape[0])
-    ok = valid[rows, best]
-    return (np.where(ok, b[rows, best], np.nan), np.where(ok, s[rows, best], np.nan),
-            np.where(ok, best + lo, -1))  # fmt: skip
-
-
-def walton_fit(n, t, d, *, var=None, counts=None):
-    """Least-squares fit of Walton's rule in impulse form ``D = min(b T, s N)`` (``N =
-    |g_n|``, ``T = |g_t|``, ``D = (1 + beta) T``; m/s): returns ``(beta0, s)`` with
-    ``beta0 = b - 1`` and ``s = mu (1 + r)(1 + 1/q)``.  ``var``: optional per-event noise
-    ``(var N, var T, cov(N, D), cov(T, D))`` for the errors-in-variables correction.
-    ``counts`` (B, n): bootstrap multiplicities (arrays out; scalars without).  NaN when a
-    branch has fewer than two points.  Bootstrap rows search the splits within a band around
-    the full-data optimum, widened until no row's optimum sits on its edge."""
-    n, t, d = (np.asarray(a, float) for a in (n, t, d))
-    vn, vt, cnd, ctd = (np.zeros_like(n),) * 4 if var is None else var
-    with np.errstate(divide="ignore"):
-        cot = n / t
-    order = np.argsort(cot, kind="stable")
-    cols = np.stack([n * n, n * d, n * n - vn, n * d - cnd, t * t, t * d, t * t - vt,
-                     t * d - ctd, d * d], axis=1)[order]  # fmt: skip
-    x = cot[order]
-    size = len(x)
-    b, s, best = _split_fits(x, cols, np.ones((1, size)), 0, size)
-    if counts is None:
-        return float(b[0] - 1), float(s[0])
-    c_all = np.asarray(counts, float)[:, order]
-    j0 = int(best[0]) if best[0] >= 0 else size // 2
-    out_b, out_s = np.empty(len(c_all)), np.empty(len(c_all))
-    for r0 in range(0, len(c_all), 200):  # rows in chunks: bounded memory
-        c = c_all[r0 : r0 + 200]
-        m = max(50, size // 20)
-        while True:
-            lo, hi = max(j0 - m, 0), min(j0 + m, size)
-            bb, sl, bst = _split_fits(x, cols, c, lo, hi)
-            edge = ((bst == lo) & (lo > 0)) | ((bst == hi) & (hi < size))
-            if not edge.any() or (lo == 0 and hi == size):
-                break
-            m *= 2
-        out_b[r0 : r0 + 200], out_s[r0 : r0 + 200] = bb, sl
-    return out_b - 1, out_s
 
 
 def _ci(point, samples):
@@ -157,9 +83,10 @@ def bootstrap_fits(coll, hits, *, q=0.5, n_boot=1000, seed=0):
     r_b = _through_origin(coll.gn, coll.gn_post, cb, *rv)
     nn, tt = np.abs(coll.gn), np.abs(coll.gt)
     dd = (1 + coll.beta) * tt
-    var = tuple(coll.cov[k] for k in ("N", "T", "N_D", "T_D"))
-    b0, s = walton_fit(nn, tt, dd, var=var)
-    b0_b, s_b = walton_fit(nn, tt, dd, var=var, counts=cb)
+    cov = tuple(coll.cov[k] for k in ("N", "T", "D", "N_T", "N_D", "T_D"))
+    sim_seed = np.random.SeedSequence(seed).spawn(1)[0]  # independent of the resampling
+    w = walton_fit(nn, tt, dd, cov=cov, counts=cb, seed=sim_seed)
+    b0, s, b0_b, s_b = w.beta0, w.s, w.beta0_boot, w.s_boot
     k = 1 + 1 / q
     out = {"r": _ci(r, r_b), "beta0": _ci(b0, b0_b),
            "mu": _ci(s / ((1 + r) * k), s_b / ((1 + r_b) * k))}  # fmt: skip
