@@ -65,13 +65,13 @@ def _covariances(n, t, d, cov):
 
 class _Cloud:
     """Measured points ``x`` (n, 3) and their noise covariances ``noise`` (n, 3, 3), with
-    the parameter-free pieces of the distances precomputed.  The distances use ``s``, the
+    the parameter-free pieces of the distances precomputed.  The distances use the
     covariances plus a ridge of 1e-12 |x|^2 (exact tracks have none)."""
 
     def __init__(self, x, noise):
         self.x, self.noise = x, noise
         ridge = 1e-12 * (x * x).sum(1) + 1e-300
-        self.s = s = noise + ridge[:, None, None] * np.eye(3)
+        s = noise + ridge[:, None, None] * np.eye(3)
         si = np.linalg.inv(s)
         self.six = np.einsum("nij,nj->ni", si, x)
         self.xsx = np.einsum("ni,ni->n", x, self.six)
