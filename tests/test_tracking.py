@@ -215,7 +215,7 @@ def test_velocity_distributions_match_the_temperatures(exact_estimate):
     tracks = tracking.read_tracks(df, cam)
     coll, hits, info = tracking.find_events(tracks, cam)
     contacts = (np.r_[coll.t_c, coll.t_c, hits.t_c], np.r_[coll.i, coll.j, hits.i])
-    dist = tracking.velocity_distributions(tracks, cam, info["event_frames"], contacts, bins=81)
+    dist = tracking.velocity_distributions(tracks, cam, info["open_frames"], contacts, bins=81)
     for name, temp, scale in (("vx", "T_x", cam.mass), ("vy", "T_y", cam.mass),
                               ("w", "T_rot", cam.inertia)):  # fmt: skip
         c, pdf, err, gauss = dist[name]
@@ -387,11 +387,11 @@ def test_notebook_08():
 def test_lab_frame_cold_zone_matches_edmd_exact_time_averages(edmd_run):
     """Cross-check with granmf.edmd's own exact time-weighted lab-frame cold zone (an
     independent computation from the event loop): exact tracks at 900 fps agree to within the
-    900-fps frame-difference bias of docs/tracking.md (T_x, T_y about -1.5 %, T_rot -0.2 %)."""
+    900-fps frame-difference bias of docs/tracking.md (T_x, T_y about -1 %, T_rot -0.1 %)."""
     cell, res = edmd_run
     df, cam = tracking.synthetic(res, cell=cell, quantise=False)
     est = tracking.estimate(df, cam, n_boot=50, cold_frame="lab")
-    for name, rel in (("T_x", 0.03), ("T_y", 0.03), ("T_rot", 0.01)):
+    for name, rel in (("T_x", 0.02), ("T_y", 0.02), ("T_rot", 0.005)):
         assert est.cold_zone[name]["value"] == pytest.approx(res.exact[name], rel=rel), name
     with pytest.raises(granmf.ParameterError, match="frame"):
         tracking.estimate(df, cam, n_boot=50, cold_frame="moving")

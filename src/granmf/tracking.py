@@ -116,7 +116,7 @@ def estimate(table, camera: Camera, *, gap=2, max_fit=20, n_boot=1000, n_mc=32, 
                                    smooth_walls=smooth_walls, seed=seed)  # fmt: skip
     fits = bootstrap_fits(coll, hits, q=camera.q, n_boot=n_boot, seed=seed)
     contacts = (np.r_[coll.t_c, coll.t_c, hits.t_c], np.r_[coll.i, coll.j, hits.i])
-    cz = cold_zone(tracks, camera, info["event_frames"], contacts, sigma_pos=info["sigma_pos"],
+    cz = cold_zone(tracks, camera, info["open_frames"], contacts, sigma_pos=info["sigma_pos"],
                    sigma_angle=info["sigma_angle"], n_batches=n_batches,
                    frame=cold_frame)  # fmt: skip
     noise = {k: info[k] for k in ("sigma_pos", "sigma_angle", "pair_candidates",

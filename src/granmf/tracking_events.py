@@ -251,7 +251,10 @@ def find_events(tracks: Tracks, camera: Camera, *, gap=2, max_fit=20, slack_px=3
     ``n_mc``: Monte-Carlo draws of the fitted lines for the uncertainties (``seed``);
     ``smooth_walls``: keep only wall hits that leave the velocity along the wall and the spin
     unchanged (binary hits of a smooth wall).  Returns ``(Collisions, WallHits, info)`` with
-    ``info`` the pooled noise (``sigma_pos`` m, ``sigma_angle`` rad) and candidate counts.
+    ``info`` the pooled noise (``sigma_pos`` m, ``sigma_angle`` rad), candidate counts, the
+    ``event_frames`` ``(frame index, disk)`` of every candidate and the ``open_frames`` of
+    those neither measured nor a near miss (no kink in any of its tracks): the frames next to
+    which a contact may hide, for :func:`granmf.tracking_fit.cold_zone`.
     """
     sigma = 2 * camera.radius
     # pixel-based tolerances, capped for tables in physical units (pixel_size = 1 m)
@@ -291,13 +294,17 @@ def find_events(tracks: Tracks, camera: Camera, *, gap=2, max_fit=20, slack_px=3
     var_frames = _pooled_variance(all_rss, all_n)  # per frame-unit fits (values in m, rad)
     floor = (1e-6 * px) ** 2
     rng = np.random.default_rng(seed)
-    coll = _pair_events(pk, pi, pj, fits, var_frames, floor, camera, tracks, rng, n_mc, gap)
-    hits = _wall_events(wk, wp, ww, fits, var_frames, floor, camera, tracks, rng, n_mc, gap,
-                        smooth_walls)  # fmt: skip
+    p_set, coll = _pair_events(pk, pi, pj, fits, var_frames, floor, camera, tracks, rng, n_mc,
+                               gap)  # fmt: skip
+    w_set, hits = _wall_events(wk, wp, ww, fits, var_frames, floor, camera, tracks, rng, n_mc,
+                               gap, smooth_walls)  # fmt: skip
+    # candidates whose contact is neither measured nor excluded: frames that may hold one
+    open_f = np.concatenate([pk[~p_set], pk[~p_set], wk[~w_set]])
+    open_p = np.concatenate([pi[~p_set], pj[~p_set], wp[~w_set]])
     info = {"sigma_pos": float(np.sqrt(var_frames[:2].mean())),
             "sigma_angle": float(np.sqrt(var_frames[2])),
             "pair_candidates": len(pk), "wall_candidates": len(wk), "first_frame": int(f0),
-            "event_frames": (ev_f, ev_p)}  # fmt: skip
+            "event_frames": (ev_f, ev_p), "open_frames": (open_f, open_p)}  # fmt: skip
     return coll, hits, info
 
 
@@ -341,7 +348,8 @@ def _pair_events(k, i, j, fits, var, floor, cam, tracks, rng, n_mc, gap):
         cot = np.abs(gn) / np.abs(gt)
     dv1, dv2 = np.linalg.norm(u1 - v1, axis=-1), np.linalg.norm(u2 - v2, axis=-1)
     # kink in both tracks, beyond 5 Monte-Carlo standard deviations of the change
-    kink = (dv1[0] > 5 * dv1[1:].std(0) + 1e-12) & (dv2[0] > 5 * dv2[1:].std(0) + 1e-12)
+    kink1, kink2 = dv1[0] > 5 * dv1[1:].std(0) + 1e-12, dv2[0] > 5 * dv2[1:].std(0) + 1e-12
+    kink = kink1 & kink2
     # a binary collision of equal disks conserves momentum and gives both the same spin kick
     dp = np.linalg.norm(u1 - v1 + u2 - v2, axis=-1)
     dspin = a * np.abs((z1 - w1) - (z2 - w2))
@@ -362,10 +370,13 @@ def _pair_events(k, i, j, fits, var, floor, cam, tracks, rng, n_mc, gap):
            "T": _cov(tt, tt)[g], "N_D": _cov(nn, dd)[g], "T_D": _cov(tt, dd)[g],
            "D": _cov(dd, dd)[g], "N_T": _cov(nn, tt)[g]}  # fmt: skip
 
-    return Collisions(frame=tracks.frame[k[s]], i=i[s], j=j[s], t_c=tracks.t[k[s]] + tc[0, g],
+    settled = np.zeros(len(k), bool)  # a measured contact, or a near miss (no kink)
+    settled[sel[good | (~kink1 & ~kink2)]] = True
+    coll = Collisions(frame=tracks.frame[k[s]], i=i[s], j=j[s], t_c=tracks.t[k[s]] + tc[0, g],
                       n=n[0, g], gn=gn[0, g], gt=gt[0, g], gn_post=gn2[0, g], gt_post=gt2[0, g],
                       r=r[0, g], beta=beta[0, g], cot_gamma=cot[0, g], r_err=sd(r),
                       beta_err=sd(beta), cot_gamma_err=sd(cot), cov=cov)  # fmt: skip
+    return settled, coll
 
 
 def _cov(a, b):
@@ -436,10 +447,13 @@ def _wall_events(k, p, wall, fits, var, floor, cam, tracks, rng, n_mc, gap, smoo
         tol = 1e-9 * dv[0]
         good &= (dpar[0] <= 5 * dpar[1:].std(0) + tol) & (dspin[0] <= 5 * dspin[1:].std(0) + tol)
     s = sel[good]
-    return WallHits(frame=tracks.frame[k[s]], i=p[s], wall=wall[s], t_c=t0[good] + tc[0, good],
+    settled = np.zeros(len(k), bool)  # a measured hit, or a near miss (no kink)
+    settled[sel[good | ~kink]] = True
+    hits = WallHits(frame=tracks.frame[k[s]], i=p[s], wall=wall[s], t_c=t0[good] + tc[0, good],
                     V=vw[0, good], u=u[0, good], u_post=u2[0, good], alpha=alpha[0, good],
                     alpha_err=np.nanstd(alpha[1:, good], axis=0),
                     cov={"u": _cov(u, u)[good], "u_u_post": _cov(u, u2)[good]})  # fmt: skip
+    return settled, hits
 
 
 def wall_name(index) -> str:
