@@ -107,8 +107,10 @@ def _cold_samples(tracks: Tracks, camera: Camera, event_frames, contacts=None, f
     """Cold-zone velocities per sample: (row, vx, vy, w, noise factor).
 
     A frame-to-frame step is "dirty" when a contact may lie inside it: the step holding a
-    measured contact time (``contacts``: ``(t_c, disk)``), the two steps around a contact
-    candidate's closest frame (``event_frames``: ``(frame index, disk)``).  Each frame takes
+    measured contact time (``contacts``: ``(t_c, disk)``), the two steps around the closest
+    frame of a candidate whose contact time is unknown (``event_frames``: ``(frame index,
+    disk)``, :func:`~granmf.tracking_events.find_events`'s ``info["open_frames"]``; passing
+    every candidate drops the frames of fast disks).  Each frame takes
     the central difference ``(x[k+1] - x[k-1]) / (2 dt)`` when both its steps are clean
     (noise variance ``sigma^2/(2 dt^2)``: factor 1/2), else the one-sided difference over its
     clean step (exact for a straight flight; factor 2), else no sample.  ``frame``: the cold
