@@ -30,6 +30,7 @@ __all__ = [
     "ParameterError",
     "check_dim",
     "check_finite",
+    "check_int",
     "check_material",
     "check_range",
     "check_scalar",
@@ -111,6 +112,14 @@ def _values(value):
     if arr.dtype.kind not in "iuf":
         raise TypeError(value)
     return [float(v) for v in arr.astype(float).ravel()]
+
+
+def check_int(name: str, value, lo: int) -> int:
+    """``value`` as an ``int`` if it is an integer (Python or numpy, not bool) ``>= lo``;
+    else :class:`ParameterError`."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < lo:
+        raise ParameterError(name, value, f"integers >= {lo}")
+    return int(value)
 
 
 def check_finite(name: str, value):

@@ -103,12 +103,11 @@ def estimate(table, camera: Camera, *, gap=2, max_fit=20, n_boot=1000, n_mc=32, 
     random seed of the bootstrap and Monte Carlo.
     Raises :class:`~granmf.ParameterError` on bad input or when no collision is found.
     """
-    from .params import ParameterError
+    from .params import ParameterError, check_int
 
     for name, value, lo in (("gap", gap, 1), ("max_fit", max_fit, 3), ("n_boot", n_boot, 20),
                             ("n_mc", n_mc, 2), ("n_batches", n_batches, 2)):  # fmt: skip
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < lo:
-            raise ParameterError(name, value, f"integers >= {lo}")
+        check_int(name, value, lo)
     if cold_frame not in ("cell", "lab"):
         raise ParameterError("cold_frame", cold_frame, "{cell, lab}")
     tracks = read_tracks(table, camera)

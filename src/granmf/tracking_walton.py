@@ -42,7 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import ParameterError
+from .params import check_int
 
 __all__ = ["WaltonFit", "walton_distances", "walton_fit"]
 
@@ -274,8 +274,7 @@ def walton_fit(n, t, d, *, cov=None, counts=None, n_sim=16, seed=0) -> WaltonFit
     estimate is shifted by the same bias and spread about the estimate by
     ``sqrt(1 + 1/n_sim)`` (the simulation's own error).  Returns a :class:`WaltonFit`.
     """
-    if isinstance(n_sim, bool) or not isinstance(n_sim, (int, np.integer)) or n_sim < 0:
-        raise ParameterError("n_sim", n_sim, "integers >= 0")
+    check_int("n_sim", n_sim, 0)
     cloud = _cloud(n, t, d, cov)
     p0, steps = _start(cloud)
     p = _minimise(cloud, p0, steps)

@@ -25,7 +25,7 @@ import numpy as np
 
 from ..collision import RULES
 from ..models import pair_correlation
-from ..params import ParameterError, check_range
+from ..params import ParameterError, check_int, check_range
 from ..walls import wall_collision
 from ._cell_step import CellParams, CellState, one_step, run_chunk
 from .cell_result import CROSSING_NORMS, VibratedCellResult, analyse, crossing_hot_layer
@@ -51,12 +51,6 @@ __all__ = [
 
 #: Tangential rules of the walls.
 WALL_RULES = ("smooth", "rough")
-
-
-def _check_int(name, value, lo):
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < lo:
-        raise ParameterError(name, value, f"integers >= {lo}")
-    return int(value)
 
 
 def run(
@@ -140,7 +134,7 @@ def run(
 
     check_range("duration", duration, 0.0, math.inf, lo_open=True, hi_open=True)
     check_range("transient", transient, 0.0, math.inf, hi_open=True)
-    n_batches = _check_int("n_batches", n_batches, 2)
+    n_batches = check_int("n_batches", n_batches, 2)
     if crossing_norm not in CROSSING_NORMS:
         raise ParameterError("crossing_norm", crossing_norm, "{" + ", ".join(CROSSING_NORMS) + "}")
 
@@ -231,10 +225,10 @@ def cell_params(
     check_range("amplitude", amplitude, 0.0, math.inf, lo_open=True, hi_open=True)
     check_range("frequency", frequency, 0.0, math.inf, lo_open=True, hi_open=True)
     check_range("phi_cap", phi_cap, 0.0, 1.0, lo_open=True, hi_open=True)
-    n_sim = _check_int("n_sim", n_sim, 2)
-    n_bins = _check_int("n_bins", n_bins, 4)
-    n_hist = _check_int("n_hist", n_hist, 4)
-    steps_per_chunk = _check_int("steps_per_chunk", steps_per_chunk, 1)
+    n_sim = check_int("n_sim", n_sim, 2)
+    n_bins = check_int("n_bins", n_bins, 4)
+    n_hist = check_int("n_hist", n_hist, 4)
+    steps_per_chunk = check_int("steps_per_chunk", steps_per_chunk, 1)
     if rule not in RULES:
         raise ParameterError("rule", rule, "{" + ", ".join(RULES) + "}")
     if wall not in WALL_RULES:

@@ -37,7 +37,7 @@ import numpy as np
 from ..collision import RULES
 from ..dsmc.cell import WALL_RULES
 from ..dsmc.cell_result import CROSSING_NORMS, VibratedCellResult, analyse, batch_layout
-from ..params import ParameterError, check_range
+from ..params import ParameterError, check_int, check_range
 from .results import CellFrames, EDMDCellResult, batch_ratios
 
 __all__ = [
@@ -82,12 +82,6 @@ class CellParams:
     @property
     def fps(self) -> float:
         return float(self.options["fps"])
-
-
-def _check_int(name, value, lo):
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < lo:
-        raise ParameterError(name, value, f"integers >= {lo}")
-    return int(value)
 
 
 def max_disks(cell) -> int:
@@ -156,8 +150,8 @@ def cell_params(
     check_range("u_floor", u_floor, 0.0, math.inf, hi_open=True)
     hot_layer = cell.hot_layer if hot_layer is None else hot_layer
     check_range("hot_layer", hot_layer, 0.0, cell.height / 2, lo_open=True, hi_open=True)
-    n_bins = _check_int("n_bins", n_bins, 4)
-    n_hist = _check_int("n_hist", n_hist, 4)
+    n_bins = check_int("n_bins", n_bins, 4)
+    n_hist = check_int("n_hist", n_hist, 4)
     if cell.n_particles > max_disks(cell):
         raise ParameterError("n_particles", cell.n_particles,
                              f"[1, {max_disks(cell)}] (disks that fit in the cell)")  # fmt: skip
@@ -257,7 +251,7 @@ def step(params: CellParams, state: CellState, n_frames: int, *, max_events=None
     """
     from ._engine import advance
 
-    n_frames = _check_int("n_frames", n_frames, 0)
+    n_frames = check_int("n_frames", n_frames, 0)
     max_events = np.iinfo(np.int64).max if max_events is None else int(max_events)
     n = state.x.shape[0]
     ip = params.ip.copy()
@@ -346,7 +340,7 @@ def run_cell(
     check_range("duration", duration, 0.0, math.inf, lo_open=True, hi_open=True)
     check_range("transient", transient, 0.0, math.inf, hi_open=True)
     check_range("chunk_time", chunk_time, 0.0, math.inf, lo_open=True, hi_open=True)
-    n_batches = _check_int("n_batches", n_batches, 2)
+    n_batches = check_int("n_batches", n_batches, 2)
     if crossing_norm not in CROSSING_NORMS:
         raise ParameterError("crossing_norm", crossing_norm, "{" + ", ".join(CROSSING_NORMS) + "}")
     params = cell_params(
